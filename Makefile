@@ -9,7 +9,7 @@ ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 PORT ?= 8888
 JOBS ?= 2
 
-.PHONY: setup lab test unit notebooks browser strip-notebooks benchmarks lint clean
+.PHONY: setup lab test unit notebooks browser strip-notebooks benchmarks lint format clean
 
 # (Re)install only when environment.txt or pyproject.toml changed since the last install.
 $(STAMP): environment.txt pyproject.toml
@@ -27,7 +27,7 @@ lab: setup
 
 # Unit, property, doctest and notebook (nbval) tests on both cores, then the real-browser test
 # on its own (JupyterLab, a kernel and Chromium need the machine to themselves to draw reliably).
-test: setup
+test: setup lint
 	$(PY) -m pytest -n $(JOBS) --dist loadscope --nbval-lax --nbval-sanitize-with tests/nbval_sanitize.cfg \
 	    --nbval-kernel-name python3 --ignore=tests/browser tests labkit notebooks
 	$(PY) -m pytest tests/browser
@@ -52,8 +52,15 @@ benchmarks: setup
 	$(PY) -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements.txt
 	$(PY) -m benchmarks
 
+# Part of `make test`: the tree must be formatted (`make format` applies it) and lint clean.
+LINTED := labkit tests benchmarks
 lint: setup
-	$(VENV)/bin/ruff check labkit tests benchmarks
+	$(VENV)/bin/ruff format --check $(LINTED)
+	$(VENV)/bin/ruff check $(LINTED)
+
+format: setup
+	$(VENV)/bin/ruff format $(LINTED)
+	$(VENV)/bin/ruff check --fix $(LINTED)
 
 clean:
 	rm -rf $(VENV) .pytest_cache artifacts

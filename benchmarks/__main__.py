@@ -28,7 +28,8 @@ def main(argv=None) -> int:
     if args.topics:
         names = [n for n in names if n.removeprefix("bench_") in args.topics]
     print(
-        f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"Machine: {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, "
         f"numpy {np.__version__}\n"
     )
     failed = 0

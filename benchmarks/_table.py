@@ -20,7 +20,10 @@ def best_time(fn, *, repeat: int = 5, number: int = 1, warmup: int = 1) -> float
 
 
 def peak_memory(fn) -> float:
-    """Peak memory allocated while ``fn()`` runs [bytes] (numpy reports its buffers to tracemalloc)."""
+    """Peak memory allocated while ``fn()`` runs [bytes].
+
+    numpy reports its buffers to tracemalloc.
+    """
     tracemalloc.start()
     try:
         fn()
@@ -41,7 +44,10 @@ def fmt(value, unit: str = "") -> str:
 
 
 def markdown(rows: list[dict], title: str | None = None) -> str:
-    """A markdown table of benchmark rows (keys: case, labkit, peer or baseline, ratio, target, met)."""
+    """A markdown table of benchmark rows.
+
+    Keys: case, labkit, peer or baseline, ratio, target, met.
+    """
     cols = ["case", "labkit", "peer / baseline", "ratio", "target", "met"]
     out = [f"### {title}", ""] if title else []
     out.append("| " + " | ".join(cols) + " |")

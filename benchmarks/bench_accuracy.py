@@ -49,10 +49,16 @@ def run(quick: bool = False) -> list[dict]:
                 prev = np.where(np.isnan(qk), prev, qk)
 
     t_plan, t_loop = best_time(plan, repeat=repeat), best_time(loop, repeat=repeat)
-    rows = [{"case": "plan_entries: 18 entries x 5 samples, IK + margins + clearance",
-             "labkit": fmt(t_plan, "s"), "baseline": f"{fmt(t_loop, 's')} (IK loop alone)",
-             "ratio": f"{t_loop / t_plan:.1f}x", "target": f"<= {PLAN_TARGET_S} s",
-             "met": t_plan <= PLAN_TARGET_S}]
+    rows = [
+        {
+            "case": "plan_entries: 18 entries x 5 samples, IK + margins + clearance",
+            "labkit": fmt(t_plan, "s"),
+            "baseline": f"{fmt(t_loop, 's')} (IK loop alone)",
+            "ratio": f"{t_loop / t_plan:.1f}x",
+            "target": f"<= {PLAN_TARGET_S} s",
+            "met": t_plan <= PLAN_TARGET_S,
+        }
+    ]
 
     app = widgets.entry_planner_app(TARGET, tilt_deg=45, azimuth_deg=120, **kw)
     azimuths = iter(np.tile(np.arange(0.0, 360.0, 7.0), 1000))
@@ -66,10 +72,16 @@ def run(quick: bool = False) -> list[dict]:
 
     t_app = best_time(slider_move, repeat=repeat, number=5)
     t_fig = best_time(new_figure, repeat=repeat)
-    rows.append({"case": "entry planner: one azimuth slider move (11-sample plan, clearance)",
-                 "labkit": fmt(t_app * 1e3, "ms"), "baseline": f"{fmt(t_fig * 1e3, 'ms')} "
-                 "(a new figure per move)", "ratio": f"{t_fig / t_app:.1f}x",
-                 "target": f"<= {SLIDER_TARGET_MS:g} ms", "met": t_app * 1e3 <= SLIDER_TARGET_MS})
+    rows.append(
+        {
+            "case": "entry planner: one azimuth slider move (11-sample plan, clearance)",
+            "labkit": fmt(t_app * 1e3, "ms"),
+            "baseline": f"{fmt(t_fig * 1e3, 'ms')} (a new figure per move)",
+            "ratio": f"{t_fig / t_app:.1f}x",
+            "target": f"<= {SLIDER_TARGET_MS:g} ms",
+            "met": t_app * 1e3 <= SLIDER_TARGET_MS,
+        }
+    )
     return rows
 
 

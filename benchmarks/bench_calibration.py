@@ -38,8 +38,12 @@ def _payload_baseline(R, w, g=9.82):
     xt, *_ = np.linalg.lstsq(At, w[:, 3:].reshape(-1), rcond=None)
     rf = Af @ xf - w[:, :3].reshape(-1)
     rt = At @ xt - w[:, 3:].reshape(-1)
-    return (xf[0], xt[:3] / xf[0], rf @ rf / (3 * n - 4) * np.linalg.inv(Af.T @ Af),
-            rt @ rt / (3 * n - 6) * np.linalg.inv(At.T @ At))
+    return (
+        xf[0],
+        xt[:3] / xf[0],
+        rf @ rf / (3 * n - 4) * np.linalg.inv(Af.T @ Af),
+        rt @ rt / (3 * n - 6) * np.linalg.inv(At.T @ At),
+    )
 
 
 def _plane_baseline(P):
@@ -49,8 +53,12 @@ def _plane_baseline(P):
 
 
 def _row(case, t_lab, t_base, target=True):
-    row = {"case": case, "labkit": f"{t_lab * 1e3:.3f} ms",
-           "peer": f"stacked lstsq {t_base * 1e3:.3f} ms", "ratio": f"{t_base / t_lab:.1f}x"}
+    row = {
+        "case": case,
+        "labkit": f"{t_lab * 1e3:.3f} ms",
+        "peer": f"stacked lstsq {t_base * 1e3:.3f} ms",
+        "ratio": f"{t_base / t_lab:.1f}x",
+    }
     if target:
         row["target"] = f"<= {TARGET_MS:g} ms"
         row["met"] = t_lab * 1e3 <= TARGET_MS
@@ -72,9 +80,13 @@ def run(quick: bool = False) -> list[dict]:
     res = cal.tcp_position(T)
     x, cov = _tcp_baseline(T)
     assert np.allclose(res.tcp, x[:3], atol=1e-12) and np.allclose(res.cov, cov, rtol=1e-6)
-    rows.append(_row(f"tcp_position, {n} poses",
-                     best_time(lambda: cal.tcp_position(T), repeat=repeat, number=number),
-                     best_time(lambda: _tcp_baseline(T), repeat=repeat, number=number)))
+    rows.append(
+        _row(
+            f"tcp_position, {n} poses",
+            best_time(lambda: cal.tcp_position(T), repeat=repeat, number=number),
+            best_time(lambda: _tcp_baseline(T), repeat=repeat, number=number),
+        )
+    )
 
     # payload, 100 static poses
     gv = np.swapaxes(R, -1, -2) @ np.array([0.0, 0.0, -9.82 * 1.2])
@@ -85,26 +97,47 @@ def run(quick: bool = False) -> list[dict]:
     m, cog, cov_f, _ = _payload_baseline(R, w)
     assert np.isclose(res.mass, m, rtol=1e-12) and np.allclose(res.cog, cog, atol=1e-12)
     assert np.isclose(res.std_mass, np.sqrt(cov_f[0, 0]), rtol=1e-6)
-    rows.append(_row(f"payload, {n} poses",
-                     best_time(lambda: cal.payload(R, w), repeat=repeat, number=number),
-                     best_time(lambda: _payload_baseline(R, w), repeat=repeat, number=number)))
+    rows.append(
+        _row(
+            f"payload, {n} poses",
+            best_time(lambda: cal.payload(R, w), repeat=repeat, number=number),
+            best_time(lambda: _payload_baseline(R, w), repeat=repeat, number=number),
+        )
+    )
 
     # planes
     P = np.c_[rng.uniform(-0.3, 0.3, (n, 2)), rng.normal(0, 5e-5, n)] + [-0.5, 0.0, 0.03]
     fit = cal.plane_fit(P)
     nrm, d = _plane_baseline(P)
-    assert np.allclose(np.abs(fit.normal @ nrm), 1.0) and np.allclose(np.abs(fit.residuals),
-                                                                      np.abs(d), atol=1e-15)
-    rows.append(_row(f"plane_fit, {n} points",
-                     best_time(lambda: cal.plane_fit(P), repeat=repeat, number=number),
-                     best_time(lambda: _plane_baseline(P), repeat=repeat, number=number)))
+    assert np.allclose(np.abs(fit.normal @ nrm), 1.0) and np.allclose(
+        np.abs(fit.residuals), np.abs(d), atol=1e-15
+    )
+    rows.append(
+        _row(
+            f"plane_fit, {n} points",
+            best_time(lambda: cal.plane_fit(P), repeat=repeat, number=number),
+            best_time(lambda: _plane_baseline(P), repeat=repeat, number=number),
+        )
+    )
     t3 = best_time(lambda: cal.plane_from_points(P[0], P[1], P[2]), repeat=repeat, number=number)
-    rows.append({"case": "plane_from_points, 3 points", "labkit": f"{t3 * 1e6:.1f} µs",
-                 "target": f"<= {TARGET_MS:g} ms", "met": t3 * 1e3 <= TARGET_MS})
+    rows.append(
+        {
+            "case": "plane_from_points, 3 points",
+            "labkit": f"{t3 * 1e6:.1f} µs",
+            "target": f"<= {TARGET_MS:g} ms",
+            "met": t3 * 1e3 <= TARGET_MS,
+        }
+    )
     Tp = cal.plane_from_points(P[0], P[1], P[2])
     t_or = best_time(lambda: cal.tcp_orientation(Tp, T), repeat=repeat, number=number)
-    rows.append({"case": f"tcp_orientation, {n} flange poses", "labkit": f"{t_or * 1e6:.1f} µs",
-                 "target": f"<= {TARGET_MS:g} ms", "met": t_or * 1e3 <= TARGET_MS})
+    rows.append(
+        {
+            "case": f"tcp_orientation, {n} flange poses",
+            "labkit": f"{t_or * 1e6:.1f} µs",
+            "target": f"<= {TARGET_MS:g} ms",
+            "met": t_or * 1e3 <= TARGET_MS,
+        }
+    )
 
     # throughput: many four-pose sessions in one call (what the notebook's widgets and the
     # many-seed tests do)
@@ -113,13 +146,16 @@ def run(quick: bool = False) -> list[dict]:
     Tb = np.tile(np.eye(4), (b, 4, 1, 1))
     Tb[..., :3, :3] = Rb
     Tb[..., :3, 3] = p - Rb @ t + rng.normal(0, 3e-5, (b, 4, 3))
-    tb = best_time(lambda: cal.tcp_position(Tb, max_condition=1e6, min_rotation_deg=0),
-                   repeat=3)
+    tb = best_time(lambda: cal.tcp_position(Tb, max_condition=1e6, min_rotation_deg=0), repeat=3)
     loop = best_time(lambda: [_tcp_baseline(Tb[k]) for k in range(200)], repeat=3) / 200
-    rows.append({"case": f"tcp_position, {b:,} sessions x 4 poses (batched)",
-                 "labkit": fmt(b / tb, "sessions/s"),
-                 "peer": f"lstsq per session {fmt(1 / loop, 'sessions/s')}",
-                 "ratio": f"{loop * b / tb:.0f}x"})
+    rows.append(
+        {
+            "case": f"tcp_position, {b:,} sessions x 4 poses (batched)",
+            "labkit": fmt(b / tb, "sessions/s"),
+            "peer": f"lstsq per session {fmt(1 / loop, 'sessions/s')}",
+            "ratio": f"{loop * b / tb:.0f}x",
+        }
+    )
     return rows
 
 

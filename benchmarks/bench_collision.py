@@ -30,9 +30,11 @@ from labkit import collision as C
 from labkit.kinematics import joint_frames
 
 # Workflow_Testing/MainRun.py obstacle needles, mm (seed inventory §24)
-NEEDLES_MM = [([-400, -340, 300], [-381, -200, 0]),
-              ([-592, 100, 350], [-393, -80, 0]),
-              ([-400, -250, 200], [-500, -400, 0])]
+NEEDLES_MM = [
+    ([-400, -340, 300], [-381, -200, 0]),
+    ([-592, 100, 350], [-393, -80, 0]),
+    ([-400, -250, 200], [-500, -400, 0]),
+]
 MINOR_MM = 20.12  # the workflow ellipsoid's minor semi-axis (inventory §8)
 LINK_RADII_MM = [58, 58, 48, 37.5, 37.5]  # inventory §8
 LINES = [15, 15, 20, 30, 30]  # Workflow_Testing line counts (inventory §8)
@@ -47,8 +49,9 @@ def trajectory(n: int) -> np.ndarray:
 
 
 def obstacles() -> list:
-    needles = [C.Needle(np.array(a) / 1000, np.array(b) / 1000, MINOR_MM / 1000)
-               for a, b in NEEDLES_MM]
+    needles = [
+        C.Needle(np.array(a) / 1000, np.array(b) / 1000, MINOR_MM / 1000) for a, b in NEEDLES_MM
+    ]
     return needles + [C.Plane([0, 0, 0], [0, 0, 1])]
 
 
@@ -126,7 +129,7 @@ def _plane_test(pt1, pt2):
     th = np.linalg.norm(pt2 - pt1)
     if th < np.linalg.norm(pt1 - inter) or th < np.linalg.norm(pt2 - inter):
         return [1]
-    inside = (inter[2] == 0 and -800 <= inter[0] <= -250 and -750 <= inter[1] <= 750)
+    inside = inter[2] == 0 and -800 <= inter[0] <= -250 and -750 <= inter[1] <= 750
     return [0] if inside else [1]
 
 
@@ -186,8 +189,10 @@ def run(quick: bool = False) -> list[dict]:
     """
     q = trajectory(100)
     t_lab = _median_time(lambda: labkit_check(q), 20 if quick else 100)
-    case = ("clearance: 100 steps x 9 capsules x (3 needles + plane) + 21 self pairs; original: "
-            "17 frames x 5 links x 3 needles")
+    case = (
+        "clearance: 100 steps x 9 capsules x (3 needles + plane) + 21 self pairs; original: "
+        "17 frames x 5 links x 3 needles"
+    )
     rows = [_row(case, t_lab, 0.66, "original, quoted from inventory §21", 2e-3)]
     if not quick:
         frames = legacy_frames(17)
@@ -195,8 +200,15 @@ def run(quick: bool = False) -> list[dict]:
         rows.append(_row(case, t_lab, t_old, "original algorithm re-stated, measured here", 2e-3))
         table = obstacles()[:3] + [C.REPORT_TABLE]
         t_tab = _median_time(lambda: C.clearance(q, table, tcp=TCP), 30)
-        rows.append(_row("the same with the bounded table rectangle instead of the plane",
-                         t_tab, 0.66, "original, quoted", None))
+        rows.append(
+            _row(
+                "the same with the bounded table rectangle instead of the plane",
+                t_tab,
+                0.66,
+                "original, quoted",
+                None,
+            )
+        )
     return rows
 
 

@@ -34,12 +34,22 @@ _D1, _A2, _A3, _D4, _D5, _D6 = 0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996
 
 def _dh(alpha, a, d, theta):
     # nested lists and numpy scalar functions, as the original built its DH matrices
-    return [[np.cos(theta), -np.sin(theta) * np.cos(alpha), np.sin(theta) * np.sin(alpha),
-             a * np.cos(theta)],
-            [np.sin(theta), np.cos(theta) * np.cos(alpha), -np.cos(theta) * np.sin(alpha),
-             a * np.sin(theta)],
-            [0, np.sin(alpha), np.cos(alpha), d],
-            [0, 0, 0, 1]]
+    return [
+        [
+            np.cos(theta),
+            -np.sin(theta) * np.cos(alpha),
+            np.sin(theta) * np.sin(alpha),
+            a * np.cos(theta),
+        ],
+        [
+            np.sin(theta),
+            np.cos(theta) * np.cos(alpha),
+            -np.cos(theta) * np.sin(alpha),
+            a * np.sin(theta),
+        ],
+        [0, np.sin(alpha), np.cos(alpha), d],
+        [0, 0, 0, 1],
+    ]
 
 
 def _chain(rows):
@@ -51,8 +61,8 @@ def _chain(rows):
 
 def _planar_2r(x, y, l1, l2):
     a, b = -2.0 * l1 * x, -2.0 * l1 * y
-    c = l1 ** 2 - l2 ** 2 + x ** 2 + y ** 2
-    ratio = -c / np.sqrt(a ** 2 + b ** 2)
+    c = l1**2 - l2**2 + x**2 + y**2
+    ratio = -c / np.sqrt(a**2 + b**2)
     first = [np.arctan2(b, a) + np.arccos(ratio), np.arctan2(b, a) - np.arccos(ratio)]
     out = []
     for t in first:
@@ -67,7 +77,7 @@ def _scalar_ik(p, R):
     nx, ox, ax = R[0]
     ny, oy, ay = R[1]
     a, b = ay * _D6 - y, x - ax * _D6
-    ratio = _D4 / np.sqrt(a ** 2 + b ** 2)
+    ratio = _D4 / np.sqrt(a**2 + b**2)
     t1s = [np.arctan2(b, a) + np.arccos(ratio), np.arctan2(b, a) - np.arccos(ratio)]
     pairs = []
     for t1 in t1s:
@@ -77,8 +87,9 @@ def _scalar_ik(p, R):
     rows = []
     for t1, t5 in pairs:
         s5 = np.sin(t5)
-        t6 = np.arctan2((oy * np.cos(t1) - ox * np.sin(t1)) / s5,
-                        (-ny * np.cos(t1) + nx * np.sin(t1)) / s5)
+        t6 = np.arctan2(
+            (oy * np.cos(t1) - ox * np.sin(t1)) / s5, (-ny * np.cos(t1) + nx * np.sin(t1)) / s5
+        )
         T01 = _chain([(np.pi / 2, 0.0, _D1, t1)])
         T56 = _chain([(-np.pi / 2, 0.0, _D5, t5), (0.0, 0.0, _D6, t6)])
         T14 = np.dot(np.dot(np.linalg.inv(T01), T), np.linalg.inv(T56))
@@ -134,33 +145,43 @@ def run(quick: bool = False) -> list[dict]:
     labels = _labkit_classify(pairs, grid, R400, tool)
     agree = bool(np.all(labels == np.array(peer_labels, dtype=object)))
     if not agree:
-        raise AssertionError("the scalar 2020 re-implementation and labkit classify the subset "
-                             "differently; benchmark numbers would not be comparable")
+        raise AssertionError(
+            "the scalar 2020 re-implementation and labkit classify the subset "
+            "differently; benchmark numbers would not be comparable"
+        )
     peer_total = per_pose * n_poses
 
     # --- labkit: the whole original run
     repeat = 3 if quick else 5
-    t_lab = best_time(lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False),
-                      repeat=repeat)
+    t_lab = best_time(
+        lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False), repeat=repeat
+    )
     res = ws.original_dspace()
-    rows.append({
-        "case": f"2020 dspace: 1,000 points x 400 orientations ({res.n_dspace} dspace, "
-                f"{res.n_reachable} 'reachable')",
-        "labkit": fmt(t_lab, "s"),
-        "peer": f"2020 algorithm, scalar: {per_pose * 1e3:.2f} ms/pose x 400k = {peer_total:.0f} s "
-                f"(extrapolated from {n_sub} poses; 2020 measured ~150 s)",
-        "ratio": f"{peer_total / t_lab:,.0f}x",
-        "target": f"<= {TARGETS['original_s']} s",
-        "met": t_lab <= TARGETS["original_s"],
-    })
-    t_ik = best_time(lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False,
-                                       solver="ik"), repeat=max(1, repeat - 2))
-    rows.append({
-        "case": "same, solver='ik' (labkit.kinematics.ik on all 400k poses)",
-        "labkit": fmt(t_ik, "s"),
-        "peer": f"{peer_total:.0f} s",
-        "ratio": f"{peer_total / t_ik:,.0f}x",
-    })
+    rows.append(
+        {
+            "case": f"2020 dspace: 1,000 points x 400 orientations ({res.n_dspace} dspace, "
+            f"{res.n_reachable} 'reachable')",
+            "labkit": fmt(t_lab, "s"),
+            "peer": f"2020 algorithm, scalar: {per_pose * 1e3:.2f} ms/pose x 400k = "
+            f"{peer_total:.0f} s "
+            f"(extrapolated from {n_sub} poses; 2020 measured ~150 s)",
+            "ratio": f"{peer_total / t_lab:,.0f}x",
+            "target": f"<= {TARGETS['original_s']} s",
+            "met": t_lab <= TARGETS["original_s"],
+        }
+    )
+    t_ik = best_time(
+        lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False, solver="ik"),
+        repeat=max(1, repeat - 2),
+    )
+    rows.append(
+        {
+            "case": "same, solver='ik' (labkit.kinematics.ik on all 400k poses)",
+            "labkit": fmt(t_ik, "s"),
+            "peer": f"{peer_total:.0f} s",
+            "ratio": f"{peer_total / t_ik:,.0f}x",
+        }
+    )
 
     # --- a large grid: 1 M positions x 100 orientations (quick: 100k x 100)
     n_side = (46, 46, 48) if quick else (100, 100, 100)
@@ -172,16 +193,19 @@ def run(quick: bool = False) -> list[dict]:
     t_big = time.perf_counter() - t0
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    rows.append({
-        "case": f"{len(P):,} positions x 100 orientations ({int(df.dexterous.sum()):,} dexterous, "
-                f"{int(df.reachable.sum()):,} reachable)",
-        "labkit": f"{fmt(t_big, 's')}, peak {fmt(peak, 'B')}",
-        "peer": f"{per_pose * len(P) * 100 / 3600:.0f} h (2020 algorithm, extrapolated)",
-        "ratio": f"{per_pose * len(P) * 100 / t_big:,.0f}x",
-        "target": f"<= {TARGETS['large_s']:.0f} s, <= 1 GB" + (" (full size: 1 M positions)"
-                                                              if quick else ""),
-        "met": t_big <= TARGETS["large_s"] * (len(P) / 1e6) and peak <= TARGETS["large_bytes"],
-    })
+    rows.append(
+        {
+            "case": f"{len(P):,} positions x 100 orientations "
+            f"({int(df.dexterous.sum()):,} dexterous, "
+            f"{int(df.reachable.sum()):,} reachable)",
+            "labkit": f"{fmt(t_big, 's')}, peak {fmt(peak, 'B')}",
+            "peer": f"{per_pose * len(P) * 100 / 3600:.0f} h (2020 algorithm, extrapolated)",
+            "ratio": f"{per_pose * len(P) * 100 / t_big:,.0f}x",
+            "target": f"<= {TARGETS['large_s']:.0f} s, <= 1 GB"
+            + (" (full size: 1 M positions)" if quick else ""),
+            "met": t_big <= TARGETS["large_s"] * (len(P) / 1e6) and peak <= TARGETS["large_bytes"],
+        }
+    )
     return rows
 
 

@@ -60,17 +60,30 @@ def run(quick: bool = False) -> list[dict]:
 
     t_needle = _timed(needle, max(1, repeat // 2))
     rows = [
-        {"case": f"slice height: re-slice {n_p} positions, update both figures",
-         "labkit": fmt(t_slice, "s"), "target": f"< {TARGETS['slice_s']} s",
-         "met": t_slice < TARGETS["slice_s"]},
-        {"case": "coverage filter: new 3-D cloud", "labkit": fmt(t_filter, "s"),
-         "target": f"< {TARGETS['filter_s']} s", "met": t_filter < TARGETS["filter_s"]},
-        {"case": f"tool length: new table ({n_p} x {n_o} poses, closed form) and redraw",
-         "labkit": fmt(t_tool, "s"), "target": f"< {TARGETS['tool_s']} s",
-         "met": t_tool < TARGETS["tool_s"]},
-        {"case": f"needle on (IK + clearance on {n_p} x {n_o} poses) and off again",
-         "labkit": fmt(t_needle, "s"), "target": f"< {TARGETS['needle_s']} s",
-         "met": t_needle < TARGETS["needle_s"]},
+        {
+            "case": f"slice height: re-slice {n_p} positions, update both figures",
+            "labkit": fmt(t_slice, "s"),
+            "target": f"< {TARGETS['slice_s']} s",
+            "met": t_slice < TARGETS["slice_s"],
+        },
+        {
+            "case": "coverage filter: new 3-D cloud",
+            "labkit": fmt(t_filter, "s"),
+            "target": f"< {TARGETS['filter_s']} s",
+            "met": t_filter < TARGETS["filter_s"],
+        },
+        {
+            "case": f"tool length: new table ({n_p} x {n_o} poses, closed form) and redraw",
+            "labkit": fmt(t_tool, "s"),
+            "target": f"< {TARGETS['tool_s']} s",
+            "met": t_tool < TARGETS["tool_s"],
+        },
+        {
+            "case": f"needle on (IK + clearance on {n_p} x {n_o} poses) and off again",
+            "labkit": fmt(t_needle, "s"),
+            "target": f"< {TARGETS['needle_s']} s",
+            "met": t_needle < TARGETS["needle_s"],
+        },
     ]
     return rows
 

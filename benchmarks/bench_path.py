@@ -26,13 +26,14 @@ import numpy as np
 from labkit import path as lp
 from labkit.collision import REPORT_TABLE, Needle, Plane
 from labkit.kinematics import fk
+from labkit.scenarios import Q_HOME_TOOL_DOWN
 from labkit.transforms import matrix_from_rotvec
 
 from ._table import best_time, fmt
 
 TARGET_S = 0.5
 ORIGINAL_CHECK_S = 0.66  # inventory §21: CheckNeedleCollision, 17 frames x 5 links x 3 needles
-HOME = np.array([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0])
+HOME = Q_HOME_TOOL_DOWN
 PATIENT_PLANE = Plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])  # the table's plane as a half-space
 
 
@@ -81,21 +82,26 @@ def run(quick: bool = False) -> list[dict]:
 
         res = search()
         t = best_time(search, repeat=repeat)
-        answer = (f"h = {res.height * 1000:.0f} mm, angle {res.angle:.1f} rad" if res.found
-                  else "none found")
+        answer = (
+            f"h = {res.height * 1000:.0f} mm, angle {res.angle:.1f} rad"
+            if res.found
+            else "none found"
+        )
         peer = ratio = "–"
         if exhaustive:
             est = lp.DEFAULT_HEIGHTS.size * lp.DEFAULT_ANGLES.size * ORIGINAL_CHECK_S
             peer = f"~{fmt(est, 's')} (2020, estimated)"
             ratio = f"{est / t:.0f}x"
-        rows.append({
-            "case": f"{name}: 30 x 63 arcs, {res.n_checked} configurations checked ({answer})",
-            "labkit": fmt(t, "s"),
-            "peer": peer,
-            "ratio": ratio,
-            "target": f"<= {TARGET_S} s",
-            "met": t <= TARGET_S,
-        })
+        rows.append(
+            {
+                "case": f"{name}: 30 x 63 arcs, {res.n_checked} configurations checked ({answer})",
+                "labkit": fmt(t, "s"),
+                "peer": peer,
+                "ratio": ratio,
+                "target": f"<= {TARGET_S} s",
+                "met": t <= TARGET_S,
+            }
+        )
     return rows
 
 

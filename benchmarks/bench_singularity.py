@@ -36,8 +36,11 @@ def _joint_positions(t):
     r = r23 + _D5 * s234
     P4 = [_D4 * s1 + c1 * r, -_D4 * c1 + s1 * r, z23 - _D5 * c234]
     r6 = r - _D6 * c234 * np.sin(t5)
-    P5 = [(_D4 + _D6 * np.cos(t5)) * s1 + c1 * r6, -c1 * (_D4 + _D6 * np.cos(t5)) + s1 * r6,
-          z23 - _D5 * c234 - _D6 * s234 * np.sin(t5)]
+    P5 = [
+        (_D4 + _D6 * np.cos(t5)) * s1 + c1 * r6,
+        -c1 * (_D4 + _D6 * np.cos(t5)) + s1 * r6,
+        z23 - _D5 * c234 - _D6 * s234 * np.sin(t5),
+    ]
     return [P0, P1, P2, P3, P4, P5]
 
 
@@ -87,33 +90,51 @@ def run(quick: bool = False) -> list[dict]:
 
     t_g = best_time(lambda: sg.gauges(q), repeat=repeat)
     rate = n / t_g
-    rows.append({
-        "case": f"gauges (elbow, wrist, shoulder, det), {n:,} configurations",
-        "labkit": fmt(rate, "config/s"),
-        "peer": f"2020 per-sample test {fmt(peer_rate, 'config/s')}",
-        "ratio": f"{rate / peer_rate:,.0f}x",
-        "target": f">= {fmt(TARGETS['gauges'], 'config/s')}",
-        "met": rate >= TARGETS["gauges"],
-    })
+    rows.append(
+        {
+            "case": f"gauges (elbow, wrist, shoulder, det), {n:,} configurations",
+            "labkit": fmt(rate, "config/s"),
+            "peer": f"2020 per-sample test {fmt(peer_rate, 'config/s')}",
+            "ratio": f"{rate / peer_rate:,.0f}x",
+            "target": f">= {fmt(TARGETS['gauges'], 'config/s')}",
+            "met": rate >= TARGETS["gauges"],
+        }
+    )
     t_c = best_time(lambda: sg.classify(q), repeat=repeat)
-    rows.append({"case": f"classify, {n:,} configurations", "labkit": fmt(n / t_c, "config/s"),
-                 "peer": f"{fmt(peer_rate, 'config/s')}", "ratio": f"{n / t_c / peer_rate:,.0f}x"})
+    rows.append(
+        {
+            "case": f"classify, {n:,} configurations",
+            "labkit": fmt(n / t_c, "config/s"),
+            "peer": f"{fmt(peer_rate, 'config/s')}",
+            "ratio": f"{n / t_c / peer_rate:,.0f}x",
+        }
+    )
     m = 200_000
     t_v = best_time(lambda: sg.vector_parallel(q[:m]), repeat=repeat)
-    rows.append({"case": f"vector_parallel (the 2020 method, batched), {m:,} configurations",
-                 "labkit": fmt(m / t_v, "config/s"), "peer": f"{fmt(peer_rate, 'config/s')}",
-                 "ratio": f"{m / t_v / peer_rate:,.0f}x"})
+    rows.append(
+        {
+            "case": f"vector_parallel (the 2020 method, batched), {m:,} configurations",
+            "labkit": fmt(m / t_v, "config/s"),
+            "peer": f"{fmt(peer_rate, 'config/s')}",
+            "ratio": f"{m / t_v / peer_rate:,.0f}x",
+        }
+    )
     # a path: 10,000 samples through several singular sets, 8 sub-steps per segment
     s = np.linspace(0, 1, 10_000)[:, None]
     path = np.array([0.3, -1.2, 1.1, -0.9, 1.0, 0.2]) + s * np.array([2, 1.5, -2.5, 3, -4, 1])
     t_x = best_time(lambda: sg.crossings(path), repeat=repeat)
     n_ev = len(sg.crossings(path))
-    rows.append({"case": f"crossings on a 10,000-sample path ({n_ev} events)",
-                 "labkit": fmt(t_x, "s")})
+    rows.append(
+        {"case": f"crossings on a 10,000-sample path ({n_ev} events)", "labkit": fmt(t_x, "s")}
+    )
     k = 100_000
     t_e = best_time(lambda: sg.manipulability_ellipsoids(q[:k]), repeat=repeat)
-    rows.append({"case": f"manipulability_ellipsoids, {k:,} configurations",
-                 "labkit": fmt(k / t_e, "config/s")})
+    rows.append(
+        {
+            "case": f"manipulability_ellipsoids, {k:,} configurations",
+            "labkit": fmt(k / t_e, "config/s"),
+        }
+    )
     return rows
 
 

@@ -42,18 +42,22 @@ def run(quick: bool = False) -> list[dict]:
     repeat, number = (3, 5) if quick else (5, 20)
     rows = []
     baseline = 1000.0 * best_time(naive, repeat=repeat, number=max(2, number // 4))
-    for case, fn in (("slider move: FK + 8 IK + mesh + FigureWidget update + HTML", slider_move),
-                     ("set all 6 joints (one update)", full_update),
-                     ("slider_state only (no widgets)", state_only)):
+    for case, fn in (
+        ("slider move: FK + 8 IK + mesh + FigureWidget update + HTML", slider_move),
+        ("set all 6 joints (one update)", full_update),
+        ("slider_state only (no widgets)", state_only),
+    ):
         ms = 1000.0 * best_time(fn, repeat=repeat, number=number)
-        rows.append({
-            "case": case,
-            "labkit": f"{ms:.2f} ms",
-            "baseline": f"{baseline:.1f} ms (new go.Figure -> FigureWidget per move)",
-            "ratio": f"{baseline / ms:.1f}x faster",
-            "target": f"<= {TARGET_MS:.0f} ms",
-            "met": bool(ms <= TARGET_MS),
-        })
+        rows.append(
+            {
+                "case": case,
+                "labkit": f"{ms:.2f} ms",
+                "baseline": f"{baseline:.1f} ms (new go.Figure -> FigureWidget per move)",
+                "ratio": f"{baseline / ms:.1f}x faster",
+                "target": f"<= {TARGET_MS:.0f} ms",
+                "met": bool(ms <= TARGET_MS),
+            }
+        )
     return rows
 
 

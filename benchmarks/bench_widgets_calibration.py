@@ -44,18 +44,27 @@ def run(quick: bool = False) -> list[dict]:
     repeat, number = (3, 3) if quick else (5, 10)
     rows = []
     for case, fn, naive in (
-            ("TCP app: drag tilt (simulate + fit + mesh + FigureWidget + HTML)", tcp_drag,
-             tcp_naive),
-            ("TCP app: tcp_calibration_state only", widgets.tcp_calibration_state, tcp_naive),
-            ("payload app: drag tilt", pay_drag, pay_naive),
-            ("payload app: payload_calibration_state only", widgets.payload_calibration_state,
-             pay_naive)):
+        ("TCP app: drag tilt (simulate + fit + mesh + FigureWidget + HTML)", tcp_drag, tcp_naive),
+        ("TCP app: tcp_calibration_state only", widgets.tcp_calibration_state, tcp_naive),
+        ("payload app: drag tilt", pay_drag, pay_naive),
+        (
+            "payload app: payload_calibration_state only",
+            widgets.payload_calibration_state,
+            pay_naive,
+        ),
+    ):
         ms = 1000.0 * best_time(fn, repeat=repeat, number=number)
         base = 1000.0 * best_time(naive, repeat=repeat, number=max(1, number // 3))
-        rows.append({"case": case, "labkit": f"{ms:.2f} ms",
-                     "baseline": f"{base:.1f} ms (new figure -> FigureWidget per move)",
-                     "ratio": f"{base / ms:.1f}x faster", "target": f"<= {TARGET_MS:.0f} ms",
-                     "met": bool(ms <= TARGET_MS)})
+        rows.append(
+            {
+                "case": case,
+                "labkit": f"{ms:.2f} ms",
+                "baseline": f"{base:.1f} ms (new figure -> FigureWidget per move)",
+                "ratio": f"{base / ms:.1f}x faster",
+                "target": f"<= {TARGET_MS:.0f} ms",
+                "met": bool(ms <= TARGET_MS),
+            }
+        )
     return rows
 
 

@@ -70,8 +70,9 @@ def run(quick: bool = False) -> list[dict]:
     def naive():
         pv = widgets.arc_preview(q0, T1, 1e-3 * heights[next(k) % heights.size], 5.2, obstacles)
         fig = plots.planning_figure(pv.frames.drawn[0], obstacles, path=pv.points, goal=T1)
-        plots.add_clearance_panel(fig, pv.frames.x, pv.frames.clearance,
-                                  pv.frames.self_clearance, margin=0.01)
+        plots.add_clearance_panel(
+            fig, pv.frames.x, pv.frames.clearance, pv.frames.self_clearance, margin=0.01
+        )
         go.FigureWidget(fig)
 
     res = widgets.arc_preview(q0, T1, 0.1, 5.2, obstacles)
@@ -84,22 +85,27 @@ def run(quick: bool = False) -> list[dict]:
     baseline = 1000.0 * best_time(naive, repeat=repeat, number=max(2, number // 4))
     rows = []
     for case, fn, target in (
-            ("height drag: arc, IK, clearance, traces, FigureWidget update", height_drag,
-             TARGET_MS),
-            ("plane-angle drag (the same work)", angle_drag, TARGET_MS),
-            ("Play step: one sample's arm and markers", play_step, 30.0),
-            ("arc_preview only (no widgets)", preview_only, TARGET_MS),
-            ("build the dry-run app (dry run, frames, figure)", dry_run_app, 1000.0)):
+        ("height drag: arc, IK, clearance, traces, FigureWidget update", height_drag, TARGET_MS),
+        ("plane-angle drag (the same work)", angle_drag, TARGET_MS),
+        ("Play step: one sample's arm and markers", play_step, 30.0),
+        ("arc_preview only (no widgets)", preview_only, TARGET_MS),
+        ("build the dry-run app (dry run, frames, figure)", dry_run_app, 1000.0),
+    ):
         ms = 1000.0 * best_time(fn, repeat=repeat, number=number)
-        rows.append({
-            "case": case,
-            "labkit": f"{ms:.2f} ms",
-            "baseline": (f"{baseline:.1f} ms (new figure -> FigureWidget per drag)"
-                         if "drag" in case else "–"),
-            "ratio": f"{baseline / ms:.1f}x faster" if "drag" in case else "–",
-            "target": f"<= {target:.0f} ms",
-            "met": bool(ms <= target),
-        })
+        rows.append(
+            {
+                "case": case,
+                "labkit": f"{ms:.2f} ms",
+                "baseline": (
+                    f"{baseline:.1f} ms (new figure -> FigureWidget per drag)"
+                    if "drag" in case
+                    else "–"
+                ),
+                "ratio": f"{baseline / ms:.1f}x faster" if "drag" in case else "–",
+                "target": f"<= {target:.0f} ms",
+                "met": bool(ms <= target),
+            }
+        )
     return rows
 
 

@@ -9,15 +9,19 @@ from . import (
     calibration,
     collision,
     datasets,
+    factory_calibration,
     io,
     kinematics,
     path,
+    pendant,
     robots,
+    scenarios,
     singularity,
     transforms,
     urscript,
     workspace,
 )
+from .factory_calibration import load_calibration
 from .kinematics import (
     IKResult,
     branch,
@@ -30,7 +34,7 @@ from .kinematics import (
     manipulability,
     wrap_angle,
 )
-from .robots import MODEL_NAMES, UR5E, RobotModel, get_model, load_calibration
+from .robots import MODEL_NAMES, UR5E, RobotModel, get_model
 from .transforms import (
     invert_transform,
     matrix_from_rotvec,
@@ -68,10 +72,13 @@ __all__ = [
     "calibration",
     "collision",
     "datasets",
+    "factory_calibration",
     "io",
     "kinematics",
     "path",
+    "pendant",
     "robots",
+    "scenarios",
     "singularity",
     "transforms",
     "urscript",

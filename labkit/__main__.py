@@ -35,8 +35,10 @@ def _mm(v) -> str:
 
 
 def _pm(v, s, scale=1e3, width=9, dec=3) -> str:
-    return "  ".join(f"{x * scale:{width}.{dec}f} ± {e * scale:.{dec}f}"
-                     for x, e in zip(np.atleast_1d(v), np.atleast_1d(s), strict=True))
+    return "  ".join(
+        f"{x * scale:{width}.{dec}f} ± {e * scale:.{dec}f}"
+        for x, e in zip(np.atleast_1d(v), np.atleast_1d(s), strict=True)
+    )
 
 
 def _jsonable(x):
@@ -57,9 +59,11 @@ def _jsonable(x):
 def _load(path, procedure: str) -> lkio.Recording:
     rec = lkio.load_recording(path)
     if rec.procedure != procedure:
-        raise _Failure(f"{path}: recorded for the {rec.procedure} procedure (sidecar "
-                       f"'procedure'), not {procedure}; run `python -m labkit calibrate "
-                       f"{rec.procedure} {path}`")
+        raise _Failure(
+            f"{path}: recorded for the {rec.procedure} procedure (sidecar "
+            f"'procedure'), not {procedure}; run `python -m labkit calibrate "
+            f"{rec.procedure} {path}`"
+        )
     return rec
 
 
@@ -70,12 +74,34 @@ def _header(rec: lkio.Recording, what: str, n: int) -> str:
 
 def _tcp(rec: lkio.Recording, out: dict) -> list[str]:
     res = cal.tcp_position(rec.flange_poses())
-    fields = ("tcp", "point", "residuals", "residual_norms", "rms", "max", "std_tcp", "std_point",
-              "sigma", "condition", "min_rotation_deg", "closest_poses", "n_poses")
+    fields = (
+        "tcp",
+        "point",
+        "residuals",
+        "residual_norms",
+        "rms",
+        "max",
+        "std_tcp",
+        "std_point",
+        "sigma",
+        "condition",
+        "min_rotation_deg",
+        "closest_poses",
+        "n_poses",
+    )
     out.update({f: getattr(res, f) for f in fields})
-    out["units"] = {"tcp": "m (flange frame)", "point": "m (base frame)", "residuals": "m",
-                    "residual_norms": "m", "rms": "m", "max": "m", "std_tcp": "m",
-                    "std_point": "m", "sigma": "m", "min_rotation_deg": "deg"}
+    out["units"] = {
+        "tcp": "m (flange frame)",
+        "point": "m (base frame)",
+        "residuals": "m",
+        "residual_norms": "m",
+        "rms": "m",
+        "max": "m",
+        "std_tcp": "m",
+        "std_point": "m",
+        "sigma": "m",
+        "min_rotation_deg": "deg",
+    }
     out["urscript"] = res.urscript()
     i, j = res.closest_poses
     lines = [
@@ -86,13 +112,16 @@ def _tcp(rec: lkio.Recording, out: dict) -> list[str]:
         f"{res.condition:.3g}; closest poses {i} and {j}, {res.min_rotation_deg:.1f}° apart",
         "  pose      dx_mm      dy_mm      dz_mm     |r|_mm",
     ]
-    lines += [f"  {k:4d} {_mm(r)} {_mm(n)}"
-              for k, (r, n) in enumerate(zip(res.residuals, res.residual_norms, strict=True))]
+    lines += [
+        f"  {k:4d} {_mm(r)} {_mm(n)}"
+        for k, (r, n) in enumerate(zip(res.residuals, res.residual_norms, strict=True))
+    ]
     truth = rec.meta.get("ground_truth", {})
     if "tcp_m" in truth:
         err = np.linalg.norm(res.tcp - np.asarray(truth["tcp_m"]))
-        lines.append(f"  ground truth (simulated): tcp [mm] {_mm(truth['tcp_m'])}; "
-                     f"error {err * 1e3:.4f} mm")
+        lines.append(
+            f"  ground truth (simulated): tcp [mm] {_mm(truth['tcp_m'])}; error {err * 1e3:.4f} mm"
+        )
     return lines
 
 
@@ -106,33 +135,53 @@ def _plane(rec: lkio.Recording, out: dict) -> list[str]:
     if len(order) > 3:
         fit = cal.plane_fit(P[order])
         T = np.asarray(fit.T_base_plane)
-        for f in ("residuals", "rms", "max", "flatness", "std_offset", "std_tilt_deg",
-                  "normal", "centroid"):
+        for f in (
+            "residuals",
+            "rms",
+            "max",
+            "flatness",
+            "std_offset",
+            "std_tilt_deg",
+            "normal",
+            "centroid",
+        ):
             out[f] = getattr(fit, f)
         out["T_base_plane_3_points"] = T3
-        lines.append(f"  least-squares plane through {len(order)} points (rows "
-                     f"{', '.join(str(k) for k in order)}): flatness {fit.flatness * 1e3:.4f} mm, "
-                     f"rms {fit.rms * 1e3:.4f} mm, offset ± {fit.std_offset * 1e3:.4f} mm, "
-                     f"tilt ± {fit.std_tilt_deg[0]:.4f}° / {fit.std_tilt_deg[1]:.4f}°")
+        lines.append(
+            f"  least-squares plane through {len(order)} points (rows "
+            f"{', '.join(str(k) for k in order)}): flatness {fit.flatness * 1e3:.4f} mm, "
+            f"rms {fit.rms * 1e3:.4f} mm, offset ± {fit.std_offset * 1e3:.4f} mm, "
+            f"tilt ± {fit.std_tilt_deg[0]:.4f}° / {fit.std_tilt_deg[1]:.4f}°"
+        )
         lines.append("  row   role          distance_mm")
-        lines += [f"  {k:3d}   {labels[k]:<12} {d * 1e3:11.4f}"
-                  for k, d in zip(order, fit.residuals, strict=True)]
-        lines.append(f"  3-point plane (UR's feature) differs by "
-                     f"{np.rad2deg(rotation_angle(T3[:3, :3], T[:3, :3])):.4f}°")
+        lines += [
+            f"  {k:3d}   {labels[k]:<12} {d * 1e3:11.4f}"
+            for k, d in zip(order, fit.residuals, strict=True)
+        ]
+        lines.append(
+            f"  3-point plane (UR's feature) differs by "
+            f"{np.rad2deg(rotation_angle(T3[:3, :3], T[:3, :3])):.4f}°"
+        )
     else:
         T = T3
-        lines.append("  plane feature from the origin, x_axis and y_axis points (3 points: no "
-                     "residuals, no uncertainty -- touch extra points for them)")
+        lines.append(
+            "  plane feature from the origin, x_axis and y_axis points (3 points: no "
+            "residuals, no uncertainty -- touch extra points for them)"
+        )
     out["T_base_plane"] = T
     out["plane_pose6"] = pose6_from_transform(T)
-    lines.append(f"  T_base_plane as pose6 [mm, rad]: {_mm(T[:3, 3])} "
-                 f"{' '.join(f'{v:9.5f}' for v in out['plane_pose6'][3:])}")
+    lines.append(
+        f"  T_base_plane as pose6 [mm, rad]: {_mm(T[:3, 3])} "
+        f"{' '.join(f'{v:9.5f}' for v in out['plane_pose6'][3:])}"
+    )
     truth = rec.meta.get("ground_truth", {})
     if "T_base_plane_pose6" in truth:
         Tt = transform_from_pose6(truth["T_base_plane_pose6"])
-        lines.append(f"  ground truth (simulated): plane orientation error "
-                     f"{np.rad2deg(rotation_angle(Tt[:3, :3], T[:3, :3])):.4f}°, origin error "
-                     f"{np.linalg.norm(Tt[:3, 3] - T[:3, 3]) * 1e3:.4f} mm")
+        lines.append(
+            f"  ground truth (simulated): plane orientation error "
+            f"{np.rad2deg(rotation_angle(Tt[:3, :3], T[:3, :3])):.4f}°, origin error "
+            f"{np.linalg.norm(Tt[:3, 3] - T[:3, 3]) * 1e3:.4f} mm"
+        )
     if "orientation" in labels:
         k = labels.index("orientation")
         R = cal.tcp_orientation(T, rec.flange_poses()[k])
@@ -140,34 +189,73 @@ def _plane(rec: lkio.Recording, out: dict) -> list[str]:
         out["R_flange_tcp"] = R
         out["tcp_pose6"] = full.pose6
         out["urscript"] = full.urscript()
-        lines.append(f"  TCP orientation (row {k}): rotation vector [rad] "
-                     f"{' '.join(f'{v:9.5f}' for v in full.pose6[3:])}, with the TCP position in "
-                     f"use {_mm(full.pose6[:3])} mm")
+        lines.append(
+            f"  TCP orientation (row {k}): rotation vector [rad] "
+            f"{' '.join(f'{v:9.5f}' for v in full.pose6[3:])}, with the TCP position in "
+            f"use {_mm(full.pose6[:3])} mm"
+        )
         if "tcp_pose6" in truth:
             Rt = transform_from_pose6(truth["tcp_pose6"])[:3, :3]
-            lines.append(f"  ground truth (simulated): TCP orientation error "
-                         f"{np.rad2deg(rotation_angle(Rt, R)):.4f}°")
+            lines.append(
+                f"  ground truth (simulated): TCP orientation error "
+                f"{np.rad2deg(rotation_angle(Rt, R)):.4f}°"
+            )
     else:
         out["urscript"] = None
         lines.append("  no 'orientation' row: no TCP orientation to set")
-    out["units"] = {"T_base_plane": "m", "plane_pose6": "m, rad", "residuals": "m", "rms": "m",
-                    "max": "m", "flatness": "m", "std_offset": "m", "std_tilt_deg": "deg",
-                    "tcp_pose6": "m, rad"}
+    out["units"] = {
+        "T_base_plane": "m",
+        "plane_pose6": "m, rad",
+        "residuals": "m",
+        "rms": "m",
+        "max": "m",
+        "flatness": "m",
+        "std_offset": "m",
+        "std_tilt_deg": "deg",
+        "tcp_pose6": "m, rad",
+    }
     return lines
 
 
 def _payload(rec: lkio.Recording, out: dict) -> list[str]:
-    res = cal.payload(rec.flange_poses(), rec.wrenches(), wrench_frame=rec.wrench_frame,
-                      gravity=rec.gravity)
-    fields = ("mass", "cog", "force_bias", "torque_bias", "residuals", "std_mass", "std_cog",
-              "std_force_bias", "std_torque_bias", "rms_force", "rms_torque", "condition_force",
-              "condition_torque", "min_rotation_deg", "closest_poses", "gravity", "n_poses")
+    res = cal.payload(
+        rec.flange_poses(), rec.wrenches(), wrench_frame=rec.wrench_frame, gravity=rec.gravity
+    )
+    fields = (
+        "mass",
+        "cog",
+        "force_bias",
+        "torque_bias",
+        "residuals",
+        "std_mass",
+        "std_cog",
+        "std_force_bias",
+        "std_torque_bias",
+        "rms_force",
+        "rms_torque",
+        "condition_force",
+        "condition_torque",
+        "min_rotation_deg",
+        "closest_poses",
+        "gravity",
+        "n_poses",
+    )
     out.update({f: getattr(res, f) for f in fields})
-    out["units"] = {"mass": "kg", "cog": "m (flange frame)", "force_bias": "N",
-                    "torque_bias": "N·m", "residuals": "N, N·m (flange frame)", "std_mass": "kg",
-                    "std_cog": "m", "std_force_bias": "N", "std_torque_bias": "N·m",
-                    "rms_force": "N", "rms_torque": "N·m", "gravity": "m/s²",
-                    "min_rotation_deg": "deg"}
+    out["units"] = {
+        "mass": "kg",
+        "cog": "m (flange frame)",
+        "force_bias": "N",
+        "torque_bias": "N·m",
+        "residuals": "N, N·m (flange frame)",
+        "std_mass": "kg",
+        "std_cog": "m",
+        "std_force_bias": "N",
+        "std_torque_bias": "N·m",
+        "rms_force": "N",
+        "rms_torque": "N·m",
+        "gravity": "m/s²",
+        "min_rotation_deg": "deg",
+    }
     out["urscript"] = res.urscript() if res.mass > 0 else None
     i, j = res.closest_poses
     lines = [
@@ -182,12 +270,19 @@ def _payload(rec: lkio.Recording, out: dict) -> list[str]:
         f"{i} and {j}, {res.min_rotation_deg:.1f}° apart (π/(2n) = {90.0 / res.n_poses:.1f}°)",
         "  pose    dfx_N    dfy_N    dfz_N   dtx_Nm   dty_Nm   dtz_Nm",
     ]
-    lines += [f"  {k:4d} " + " ".join(f"{v:8.3f}" for v in r[:3]) + " "
-              + " ".join(f"{v:8.4f}" for v in r[3:]) for k, r in enumerate(res.residuals)]
+    lines += [
+        f"  {k:4d} "
+        + " ".join(f"{v:8.3f}" for v in r[:3])
+        + " "
+        + " ".join(f"{v:8.4f}" for v in r[3:])
+        for k, r in enumerate(res.residuals)
+    ]
     truth = rec.meta.get("ground_truth", {})
     if "mass_kg" in truth:
-        lines.append(f"  ground truth (simulated): mass {truth['mass_kg']:g} kg, cog [mm] "
-                     f"{_mm(truth['cog_m'])}")
+        lines.append(
+            f"  ground truth (simulated): mass {truth['mass_kg']:g} kg, cog [mm] "
+            f"{_mm(truth['cog_m'])}"
+        )
     return lines
 
 
@@ -196,8 +291,12 @@ _CALIBRATIONS = {"tcp": _tcp, "plane": _plane, "payload": _payload}
 
 def _run_calibrate(args, stdout, stderr) -> int:
     rec = _load(args.file, args.procedure)
-    out = {"file": str(args.file), "procedure": args.procedure, "format": rec.meta["format"],
-           "simulated": rec.meta["simulated"]}
+    out = {
+        "file": str(args.file),
+        "procedure": args.procedure,
+        "format": rec.meta["format"],
+        "simulated": rec.meta["simulated"],
+    }
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         lines = _CALIBRATIONS[args.procedure](rec, out)
@@ -217,8 +316,10 @@ def _run_calibrate(args, stdout, stderr) -> int:
 
 def _add_calibrate(subparsers) -> None:
     p = subparsers.add_parser(
-        "calibrate", help="TCP position, plane/TCP orientation or payload from a recording",
-        description="Calibrate from a recorded session (CSV + JSON sidecar, see labkit.io).")
+        "calibrate",
+        help="TCP position, plane/TCP orientation or payload from a recording",
+        description="Calibrate from a recorded session (CSV + JSON sidecar, see labkit.io).",
+    )
     p.add_argument("procedure", choices=sorted(_CALIBRATIONS), help="which calibration")
     p.add_argument("file", help="the recording (.csv; its sidecar .json beside it)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
@@ -230,8 +331,9 @@ COMMANDS = [_add_calibrate]
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m labkit",
-                                     description="labkit: headless analysis of UR recordings.")
+    parser = argparse.ArgumentParser(
+        prog="python -m labkit", description="labkit: headless analysis of UR recordings."
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for add in COMMANDS:
         add(sub)
@@ -277,15 +379,26 @@ def main(argv=None, *, stdout=None, stderr=None) -> int:
 
 def _stats_line(name: str, st) -> str:
     verdict = "PASS" if st.passed else "FAIL"
-    return (f"  {name:<34} mean {st.mean * 1e3:7.3f}  rms {st.rms * 1e3:7.3f}  "
-            f"p95 {st.p95 * 1e3:7.3f}  max {st.max * 1e3:7.3f} mm  "
-            f"({int(np.count_nonzero(~st.within))}/{st.n_points} outside)  {verdict}")
+    return (
+        f"  {name:<34} mean {st.mean * 1e3:7.3f}  rms {st.rms * 1e3:7.3f}  "
+        f"p95 {st.p95 * 1e3:7.3f}  max {st.max * 1e3:7.3f} mm  "
+        f"({int(np.count_nonzero(~st.within))}/{st.n_points} outside)  {verdict}"
+    )
 
 
 def _stats_json(st) -> dict:
-    return {"n": st.n_points, "mean": st.mean, "rms": st.rms, "p95": st.p95, "max": st.max,
-            "mean_xyz": st.mean_xyz, "rms_xyz": st.rms_xyz, "tol": st.tol,
-            "n_outside": int(np.count_nonzero(~st.within)), "passed": bool(st.passed)}
+    return {
+        "n": st.n_points,
+        "mean": st.mean,
+        "rms": st.rms,
+        "p95": st.p95,
+        "max": st.max,
+        "mean_xyz": st.mean_xyz,
+        "rms_xyz": st.rms_xyz,
+        "tol": st.tol,
+        "n_outside": int(np.count_nonzero(~st.within)),
+        "passed": bool(st.passed),
+    }
 
 
 def _accuracy_session(rec, tol_mm: float, calibration, out: dict) -> list[str]:
@@ -301,25 +414,37 @@ def _accuracy_session(rec, tol_mm: float, calibration, out: dict) -> list[str]:
         reg = acc.register_points(fid.p_meas, fid.p_cmd)
         how = f"{fid.p_cmd.shape[0]} fiducials (independent of the robot's kinematics)"
     else:
-        pc = np.concatenate([np.broadcast_to(
-            parts[k].p_cmd[:, None] if k == "repeat" else parts[k].p_cmd,
-            parts[k].p_meas.shape).reshape(-1, 3) for k in robot_rows])
+        pc = np.concatenate(
+            [
+                np.broadcast_to(
+                    parts[k].p_cmd[:, None] if k == "repeat" else parts[k].p_cmd,
+                    parts[k].p_meas.shape,
+                ).reshape(-1, 3)
+                for k in robot_rows
+            ]
+        )
         pm = np.concatenate([parts[k].p_meas.reshape(-1, 3) for k in robot_rows])
         reg = acc.register_points(pm, pc)
         how = "the robot's own points (no fiducials: systematic errors partly absorbed)"
-    out["registration"] = {"on": how, "T_base_meas": reg.T_base_meas, "rms": reg.rms,
-                           "max": reg.max}
-    lines = [f"Accuracy session {rec.path}: {len(rec.poses)} rows "
-             f"({'simulated' if rec.meta['simulated'] else 'recorded'}), tolerance {tol_mm:g} mm",
-             f"  device registered on {how}: rms {reg.rms * 1e3:.4f} mm, "
-             f"max {reg.max * 1e3:.4f} mm",
-             "  error (|measured - commanded|)      [mm]"]
+    out["registration"] = {
+        "on": how,
+        "T_base_meas": reg.T_base_meas,
+        "rms": reg.rms,
+        "max": reg.max,
+    }
+    lines = [
+        f"Accuracy session {rec.path}: {len(rec.poses)} rows "
+        f"({'simulated' if rec.meta['simulated'] else 'recorded'}), tolerance {tol_mm:g} mm",
+        f"  device registered on {how}: rms {reg.rms * 1e3:.4f} mm, max {reg.max * 1e3:.4f} mm",
+        "  error (|measured - commanded|)      [mm]",
+    ]
     q_all, p_all = [], []
     for k in robot_rows:
         pts = parts[k]
         pm = reg.apply(pts.p_meas.reshape(-1, 3))
-        pc = np.broadcast_to(pts.p_cmd[:, None] if k == "repeat" else pts.p_cmd,
-                             pts.p_meas.shape).reshape(-1, 3)
+        pc = np.broadcast_to(
+            pts.p_cmd[:, None] if k == "repeat" else pts.p_cmd, pts.p_meas.shape
+        ).reshape(-1, 3)
         phys = acc.error_stats(pc, pm, tol_mm=tol_mm)
         system = acc.error_stats(pc, pts.tcp_poses[..., :3].reshape(-1, 3), tol_mm=tol_mm)
         out[k] = {"physical": _stats_json(phys), "robot_system": _stats_json(system)}
@@ -327,34 +452,48 @@ def _accuracy_session(rec, tol_mm: float, calibration, out: dict) -> list[str]:
         lines.append(_stats_line(f"{k}: robot system (reported)", system))
         if k == "repeat":
             pa = acc.pose_accuracy(pts.p_cmd, reg.apply(pts.p_meas))
-            out["iso9283"] = {"AP": pa.ap, "AP_xyz": pa.ap_xyz, "RP": pa.rp,
-                              "n_cycles": pa.n_cycles}
+            out["iso9283"] = {
+                "AP": pa.ap,
+                "AP_xyz": pa.ap_xyz,
+                "RP": pa.rp,
+                "n_cycles": pa.n_cycles,
+            }
             lines.append(f"  ISO 9283 pose accuracy and repeatability, {pa.n_cycles} cycles:")
             lines.append("    pose    AP_mm    RP_mm")
-            lines += [f"    {i + 1:4d} {a * 1e3:8.4f} {r * 1e3:8.4f}"
-                      for i, (a, r) in enumerate(zip(np.atleast_1d(pa.ap), np.atleast_1d(pa.rp),
-                                                     strict=True))]
+            lines += [
+                f"    {i + 1:4d} {a * 1e3:8.4f} {r * 1e3:8.4f}"
+                for i, (a, r) in enumerate(
+                    zip(np.atleast_1d(pa.ap), np.atleast_1d(pa.rp), strict=True)
+                )
+            ]
         q_all.append(pts.q.reshape(-1, 6))
         p_all.append(pm)
     model = calibration
     if model is None and "robot_calibration" in rec.meta:
         model = rec.factory_calibration()
     if model is not None:
-        c = acc.compare_kinematics(np.concatenate(q_all), np.concatenate(p_all), model,
-                                   tcp=rec.tcp_in_use, tol_mm=tol_mm)
-        out["kinematics"] = {"nominal": _stats_json(c.stats_nominal),
-                             "calibrated": _stats_json(c.stats_calibrated),
-                             "explained": c.explained}
+        c = acc.compare_kinematics(
+            np.concatenate(q_all), np.concatenate(p_all), model, tcp=rec.tcp_in_use, tol_mm=tol_mm
+        )
+        out["kinematics"] = {
+            "nominal": _stats_json(c.stats_nominal),
+            "calibrated": _stats_json(c.stats_calibrated),
+            "explained": c.explained,
+        }
         lines.append("  forward kinematics of the recorded joints vs the device:")
         lines.append(_stats_line("nominal model", c.stats_nominal))
         lines.append(_stats_line("calibrated model", c.stats_calibrated))
-        lines.append(f"  the calibration explains {100 * c.explained:.1f}% of the nominal "
-                     f"model's mean-square error")
+        lines.append(
+            f"  the calibration explains {100 * c.explained:.1f}% of the nominal "
+            f"model's mean-square error"
+        )
     verdict = all(out[k]["physical"]["passed"] for k in robot_rows)
     out["passed"] = verdict
     worst = max(out[k]["physical"]["max"] for k in robot_rows)
-    lines.append(f"verdict: {'PASS' if verdict else 'FAIL'} -- largest physical error "
-                 f"{worst * 1e3:.3f} mm {'<=' if verdict else '>'} {tol_mm:g} mm")
+    lines.append(
+        f"verdict: {'PASS' if verdict else 'FAIL'} -- largest physical error "
+        f"{worst * 1e3:.3f} mm {'<=' if verdict else '>'} {tol_mm:g} mm"
+    )
     return lines
 
 
@@ -368,8 +507,10 @@ def _accuracy_export(path, tol_mm: float, calibration, out: dict) -> list[str]:
     q = df[list(lkio.JOINT_COLUMNS)].to_numpy()
     p = df[["x_m", "y_m", "z_m"]].to_numpy()
     R = matrix_from_rotvec(df[["rx_rad", "ry_rad", "rz_rad"]].to_numpy())
-    lines = [f"Pendant readings {path}: {len(df)} rows; forward kinematics of the joints vs the "
-             f"robot's own TCP readout, tolerance {tol_mm:g} mm"]
+    lines = [
+        f"Pendant readings {path}: {len(df)} rows; forward kinematics of the joints vs the "
+        f"robot's own TCP readout, tolerance {tol_mm:g} mm"
+    ]
     if calibration is None:
         T = fk(q, UR5E)
         st = acc.error_stats(T[:, :3, 3], p, tol_mm=tol_mm)
@@ -377,30 +518,36 @@ def _accuracy_export(path, tol_mm: float, calibration, out: dict) -> list[str]:
         out["nominal"] = _stats_json(st)
         out["nominal"]["max_angle_deg"] = float(ang.max())
         lines.append(_stats_line("nominal model", st))
-        lines.append(f"  largest orientation miss {ang.max():.3f}° (pass --calibration "
-                     "calibration.conf to compare with the robot's calibrated model)")
+        lines.append(
+            f"  largest orientation miss {ang.max():.3f}° (pass --calibration "
+            "calibration.conf to compare with the robot's calibrated model)"
+        )
         out["passed"] = bool(st.passed)
         return lines
     c = acc.compare_kinematics(q, p, calibration, R_meas=R, tol_mm=tol_mm)
     out["nominal"] = _stats_json(c.stats_nominal)
     out["calibrated"] = _stats_json(c.stats_calibrated)
     out["explained"] = c.explained
-    out["max_angle_deg"] = {"nominal": float(np.rad2deg(c.angle_nominal.max())),
-                            "calibrated": float(np.rad2deg(c.angle_calibrated.max()))}
+    out["max_angle_deg"] = {
+        "nominal": float(np.rad2deg(c.angle_nominal.max())),
+        "calibrated": float(np.rad2deg(c.angle_calibrated.max())),
+    }
     out["passed"] = bool(c.stats_calibrated.passed)
-    lines += [_stats_line("nominal model", c.stats_nominal),
-              _stats_line("calibrated model", c.stats_calibrated),
-              f"  largest orientation miss: nominal {out['max_angle_deg']['nominal']:.3f}°, "
-              f"calibrated {out['max_angle_deg']['calibrated']:.3f}°",
-              f"  the calibration explains {100 * c.explained:.1f}% of the nominal model's "
-              f"mean-square error"]
+    lines += [
+        _stats_line("nominal model", c.stats_nominal),
+        _stats_line("calibrated model", c.stats_calibrated),
+        f"  largest orientation miss: nominal {out['max_angle_deg']['nominal']:.3f}°, "
+        f"calibrated {out['max_angle_deg']['calibrated']:.3f}°",
+        f"  the calibration explains {100 * c.explained:.1f}% of the nominal model's "
+        f"mean-square error",
+    ]
     return lines
 
 
 def _run_accuracy(args, stdout, stderr) -> int:
     from pathlib import Path
 
-    from .robots import load_calibration
+    from .factory_calibration import load_calibration
 
     path = Path(args.file)
     if not path.is_file():
@@ -412,9 +559,11 @@ def _run_accuracy(args, stdout, stderr) -> int:
         if lkio.sidecar_path(path).is_file():
             rec = lkio.load_recording(path)
             if rec.procedure != "accuracy":
-                raise _Failure(f"{path}: recorded for the {rec.procedure} procedure, not an "
-                               f"accuracy test; run `python -m labkit calibrate "
-                               f"{rec.procedure} {path}`")
+                raise _Failure(
+                    f"{path}: recorded for the {rec.procedure} procedure, not an "
+                    f"accuracy test; run `python -m labkit calibrate "
+                    f"{rec.procedure} {path}`"
+                )
             tol = args.tol_mm if args.tol_mm is not None else rec.tolerance_mm
             out.update(kind="session", simulated=rec.meta["simulated"], tol_mm=tol)
             lines = _accuracy_session(rec, tol, calibration, out)
@@ -423,9 +572,20 @@ def _run_accuracy(args, stdout, stderr) -> int:
             out.update(kind="pendant_export", tol_mm=tol)
             lines = _accuracy_export(path, tol, calibration, out)
     out["warnings"] = [str(w.message) for w in caught]
-    out["units"] = {"mean": "m", "rms": "m", "p95": "m", "max": "m", "mean_xyz": "m",
-                    "rms_xyz": "m", "tol": "m", "AP": "m", "AP_xyz": "m", "RP": "m",
-                    "T_base_meas": "m", "tol_mm": "mm"}
+    out["units"] = {
+        "mean": "m",
+        "rms": "m",
+        "p95": "m",
+        "max": "m",
+        "mean_xyz": "m",
+        "rms_xyz": "m",
+        "tol": "m",
+        "AP": "m",
+        "AP_xyz": "m",
+        "RP": "m",
+        "T_base_meas": "m",
+        "tol_mm": "mm",
+    }
     for w in out["warnings"]:
         stderr.write(f"labkit: warning: {w}\n")
     if args.json:
@@ -437,15 +597,23 @@ def _run_accuracy(args, stdout, stderr) -> int:
 
 def _add_accuracy(subparsers) -> None:
     p = subparsers.add_parser(
-        "accuracy", help="error statistics and the tolerance verdict of an accuracy test",
+        "accuracy",
+        help="error statistics and the tolerance verdict of an accuracy test",
         description="Analyse an accuracy session (CSV + sidecar, see labkit.io.load_accuracy) "
-                    "or teach-pendant readings (Base (°) .. RZ (rad), no sidecar).")
+        "or teach-pendant readings (Base (°) .. RZ (rad), no sidecar).",
+    )
     p.add_argument("file", help="the recording (.csv)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    p.add_argument("--tol-mm", type=float, default=None, dest="tol_mm",
-                   help="tolerance [mm] (default: the sidecar's tolerance_mm, else 0.5)")
-    p.add_argument("--calibration", default=None,
-                   help="the robot's calibration.conf or ur_calibration YAML")
+    p.add_argument(
+        "--tol-mm",
+        type=float,
+        default=None,
+        dest="tol_mm",
+        help="tolerance [mm] (default: the sidecar's tolerance_mm, else 0.5)",
+    )
+    p.add_argument(
+        "--calibration", default=None, help="the robot's calibration.conf or ur_calibration YAML"
+    )
     p.set_defaults(func=_run_accuracy)
 
 

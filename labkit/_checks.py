@@ -13,9 +13,13 @@ __all__ = [
     "check_joints",
     "check_points",
     "check_vectors",
+    "check_vector",
     "check_rotations",
     "check_transforms",
     "check_positive",
+    "check_shape",
+    "readonly",
+    "freeze",
 ]
 
 
@@ -41,10 +45,8 @@ def _check_trailing(x, name: str, trailing: tuple[int, ...], finite: bool = True
         want = "(..., " + ", ".join(str(t) for t in trailing) + ")"
         raise ValueError(f"{name}: expected shape {want}, got {_shape_text(arr.shape)}")
     if finite and not np.isfinite(arr).all():
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(
-            f"{name}: expected finite values, got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}"
-        )
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        raise ValueError(f"{name}: expected finite values, got {arr[bad]} at index {bad}")
     return arr
 
 
@@ -128,3 +130,74 @@ def check_positive(x, name: str) -> float:
     if not np.isfinite(v) or v <= 0:
         raise ValueError(f"{name}: expected a finite value > 0, got {v}")
     return v
+
+
+def readonly(x, *, dtype=np.float64) -> np.ndarray:
+    """A copy of ``x`` that cannot be written to (module constants, result fields).
+
+    ``dtype`` is float64 by default; ``dtype=None`` keeps the dtype of ``x`` (bool masks, int
+    indices). The copy never aliases ``x``, so freezing it leaves the caller's array writable.
+
+    Examples
+    --------
+    >>> a = readonly([1, 2])
+    >>> a.dtype, a.flags.writeable
+    (dtype('float64'), False)
+    """
+    arr = np.array(x, dtype=dtype)
+    arr.setflags(write=False)
+    return arr
+
+
+def freeze(*arrays):
+    """Mark arrays a function has just made read-only in place (no copy); ``None`` passes.
+
+    For large results, where :func:`readonly`'s copy would cost. Returns the array, or a tuple
+    for several.
+
+    Examples
+    --------
+    >>> a, b = freeze(np.zeros(2), None)
+    >>> a.flags.writeable, b
+    (False, None)
+    """
+    for a in arrays:
+        if isinstance(a, np.ndarray):
+            a.setflags(write=False)
+    return arrays[0] if len(arrays) == 1 else arrays
+
+
+def check_shape(x, name: str, shape: tuple[int, ...], *, finite: bool = True) -> np.ndarray:
+    """One item of exactly ``shape``, float64 and finite: a single joint vector, transform, ...
+
+    The message names the argument and both shapes, ``"q_start: expected shape (6,), got (2, 6)"``.
+    Check what the values mean (a rotation block, limits) afterwards, e.g. with
+    :func:`check_transforms`.
+
+    Examples
+    --------
+    >>> check_shape([0, 0, 0, 0, 0, 0], "q_start", (6,)).shape
+    (6,)
+    >>> check_shape(np.zeros((2, 6)), "q_start", (6,))
+    Traceback (most recent call last):
+    ...
+    ValueError: q_start: expected shape (6,), got (2, 6)
+    """
+    shape = tuple(int(s) for s in shape)
+    arr = as_float_array(x, name)
+    if arr.shape != shape:
+        raise ValueError(
+            f"{name}: expected shape {_shape_text(shape)}, got {_shape_text(arr.shape)}"
+        )
+    if finite and not np.isfinite(arr).all():
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        raise ValueError(f"{name}: expected finite values, got {arr[bad]} at index {bad}")
+    return arr
+
+
+def check_vector(v, name: str, n: int) -> np.ndarray:
+    """One vector of length ``n``, shape (n,), finite (a single joint vector, point, ...)."""
+    arr = check_vectors(v, name, n)
+    if arr.shape != (n,):
+        raise ValueError(f"{name}: expected shape ({n},), got {_shape_text(arr.shape)}")
+    return arr

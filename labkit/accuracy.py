@@ -1,13 +1,13 @@
 r"""Accuracy analysis: registration, error statistics, ISO 9283, graph sheets, needle entries.
 
-Chapter 6 of the workbooks (the 2020 report, section 9: the robot is sent to points of a graph
-sheet and to needle entry/target pairs, and the error "is kept to 0.5 mm"):
+Chapter 6 of the workbooks (the 2020 project's accuracy tests: the robot is sent to points of a
+graph sheet and to needle entry/target pairs, and the error is to stay within 0.5 mm):
 
 * :func:`register_points` -- rigid (optionally similarity) registration of a measuring device's
   frame ``meas`` onto the robot ``base`` (Kabsch / Umeyama), with residuals, uncertainty and a
   :class:`PoorGeometryWarning` for nearly collinear point sets.
 * :func:`error_stats` -- commanded vs measured points: mean, RMS, max, 95th percentile, per axis,
-  and the verdict against a tolerance (default the report's 0.5 mm).
+  and the verdict against a tolerance (default the 2020 project's 0.5 mm).
 * :func:`pose_accuracy` -- ISO 9283 position accuracy AP and repeatability RP of repeated visits.
 * :func:`grid_points`, :func:`graph_sheet` -- a planar grid of commanded points and its error
   vectors and heatmap.
@@ -30,7 +30,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_float_array, check_joints, check_points, check_positive, check_rotations
+from ._checks import (
+    as_float_array,
+    check_joints,
+    check_points,
+    check_positive,
+    check_rotations,
+    check_shape,
+    check_transforms,
+    freeze,
+    readonly,
+)
 from .robots import UR5E, RobotModel, get_model
 
 __all__ = [
@@ -58,9 +68,9 @@ __all__ = [
     "HOME_Q",
 ]
 
-#: The report's accuracy requirement (work report, section 9.2: "kept to a minimum of 0.5 mm").
+#: The 2020 project's accuracy requirement: errors "kept to a minimum of 0.5 mm".
 TOLERANCE_MM = 0.5
-#: Tilts, azimuths and distance of ``Accuracy_Testing/Rot1.py::Entry`` (seed-code inventory §15).
+#: Tilts, azimuths and distance of the 2020 code's entry points (``Accuracy_Testing/Rot1.py``).
 ORIGINAL_TILTS_DEG = (30.0, 45.0, 65.0)
 ORIGINAL_AZIMUTHS_DEG = (60.0, 120.0, 180.0, 240.0, 300.0, 360.0)
 ORIGINAL_ENTRY_DISTANCE = 0.010
@@ -72,23 +82,10 @@ class PoorGeometryWarning(UserWarning):
     """The registration points barely span a plane (nearly collinear): rotation poorly fixed."""
 
 
-def _ro(*arrays):
-    """Read-only copies (results never alias inputs)."""
-    out = []
-    for a in arrays:
-        a = np.array(a)
-        a.setflags(write=False)
-        out.append(a)
-    return out if len(out) > 1 else out[0]
-
-
 def _scalar(x):
     """0-d arrays to Python floats/bools for single sessions."""
     x = np.asarray(x)
-    if x.ndim == 0:
-        return x.item()
-    x.setflags(write=False)
-    return x
+    return x.item() if x.ndim == 0 else freeze(x)
 
 
 def _paired_points(a, b, name_a: str, name_b: str, min_points: int):
@@ -267,15 +264,15 @@ def register_points(
     T[..., :3, 3] = t
     T[..., 3, 3] = 1.0
     return Registration(
-        *_ro(T, R, t),
+        *(readonly(a) for a in (T, R, t)),
         scale=_scalar(scale),
-        residuals=_ro(res),
+        residuals=readonly(res),
         rms=_scalar(np.sqrt((d**2).mean(-1))),
         max=_scalar(d.max(-1)),
         sigma=_scalar(sigma),
         translation_sd=_scalar(sigma / np.sqrt(n)),
-        rotation_sd=_ro(rot_sd),
-        extents=_ro(ext),
+        rotation_sd=readonly(rot_sd),
+        extents=readonly(ext),
         n_points=n,
     )
 
@@ -354,7 +351,7 @@ def error_stats(p_cmd, p_meas, *, tol_mm: float = TOLERANCE_MM) -> ErrorStats:
     p_meas : array_like, shape (..., N, 3)
         Measured points in the same frame [m] (register a device first, :func:`register_points`).
     tol_mm : float, optional
-        Tolerance on the error length [mm]; default the report's 0.5 mm.
+        Tolerance on the error length [mm]; default the 2020 project's 0.5 mm.
 
     Returns
     -------
@@ -380,18 +377,18 @@ def error_stats(p_cmd, p_meas, *, tol_mm: float = TOLERANCE_MM) -> ErrorStats:
     within = d <= tol
     std = e.std(axis=-2, ddof=1) if n > 1 else np.full(e.shape[:-2] + (3,), np.nan)
     return ErrorStats(
-        errors=_ro(e),
-        distances=_ro(d),
+        errors=readonly(e),
+        distances=readonly(d),
         mean=_scalar(d.mean(-1)),
         rms=_scalar(np.sqrt((d**2).mean(-1))),
         max=_scalar(d.max(-1)),
         p95=_scalar(np.percentile(d, 95, axis=-1)),
-        mean_xyz=_ro(e.mean(-2)),
-        rms_xyz=_ro(np.sqrt((e**2).mean(-2))),
-        max_abs_xyz=_ro(np.abs(e).max(-2)),
-        std_xyz=_ro(std),
+        mean_xyz=readonly(e.mean(-2)),
+        rms_xyz=readonly(np.sqrt((e**2).mean(-2))),
+        max_abs_xyz=readonly(np.abs(e).max(-2)),
+        std_xyz=readonly(std),
         tol=tol,
-        within=_ro(within),
+        within=readonly(within, dtype=bool),
         passed=_scalar(within.all(-1)),
         n_points=n,
     )
@@ -505,12 +502,12 @@ def pose_accuracy(p_cmd, p_meas) -> PoseAccuracy:
     sl = lj.std(-1, ddof=1)
     return PoseAccuracy(
         ap=_scalar(np.linalg.norm(apv, axis=-1)),
-        ap_xyz=_ro(apv),
+        ap_xyz=readonly(apv),
         rp=_scalar(lbar + 3 * sl),
-        barycentre=_ro(bary),
+        barycentre=readonly(bary),
         l_mean=_scalar(lbar),
         s_l=_scalar(sl),
-        distances=_ro(lj),
+        distances=readonly(lj),
         n_cycles=n,
     )
 
@@ -541,11 +538,7 @@ def grid_points(T_base_sheet, shape, spacing) -> np.ndarray:
     >>> grid_points(np.eye(4), (2, 3), 0.01)[1, 2]
     array([0.02, 0.01, 0.  ])
     """
-    from ._checks import check_transforms
-
-    T = check_transforms(T_base_sheet, "T_base_sheet")
-    if T.shape != (4, 4):
-        raise ValueError(f"T_base_sheet: expected shape (4, 4), got {T.shape}")
+    T = check_transforms(check_shape(T_base_sheet, "T_base_sheet", (4, 4)), "T_base_sheet")
     try:
         rows, cols = (int(s) for s in shape)
     except (TypeError, ValueError) as exc:
@@ -634,8 +627,8 @@ def graph_sheet(p_cmd, p_meas, *, tol_mm: float = TOLERANCE_MM) -> GraphSheet:
     p_cmd : array_like, shape (R, C, 3)
         Commanded grid points in the base frame [m], row-major (e.g. :func:`grid_points`).
     p_meas : array_like, shape (R, C, 3)
-        Measured points (the "physical error" of the report) or the robot's reported TCP (its
-        "robot system error"), same frame [m].
+        Measured points (what the 2020 project called the "physical error") or the robot's
+        reported TCP (its "robot system error"), same frame [m].
     tol_mm : float, optional
         Tolerance for the verdict [mm] (default 0.5).
 
@@ -679,11 +672,11 @@ def graph_sheet(p_cmd, p_meas, *, tol_mm: float = TOLERANCE_MM) -> GraphSheet:
     e = pm - pc
     stats = error_stats(pc.reshape(-1, 3), pm.reshape(-1, 3), tol_mm=tol_mm)
     return GraphSheet(
-        errors=_ro(e),
-        errors_sheet=_ro(e @ Rs),
-        heat=_ro(np.linalg.norm(e, axis=-1)),
-        uv=_ro(local[..., :2].copy()),
-        T_base_sheet=_ro(T),
+        errors=readonly(e),
+        errors_sheet=readonly(e @ Rs),
+        heat=readonly(np.linalg.norm(e, axis=-1)),
+        uv=readonly(local[..., :2].copy()),
+        T_base_sheet=readonly(T),
         flatness=float(np.abs(local[..., 2] - local[..., 2].mean()).max()),
         stats=stats,
     )
@@ -750,7 +743,7 @@ def entry_points(
     .. math:: v = R_{axis}\,R_z(\phi)\,R_x(\tau)\,e_z =
               R_{axis}\,(\sin\tau \sin\phi,\ -\sin\tau\cos\phi,\ \cos\tau)
 
-    The original ``Accuracy_Testing/Rot1.py::Entry`` (seed-code inventory §15) meant the same but
+    The 2020 code's ``Entry`` (``Accuracy_Testing/Rot1.py``) meant the same but
     coded its x matrix as a rotation by -τ; its vectors are these at azimuth φ + 180°, so for
     azimuths in steps that divide 180° (its 60°) it produces the same set of points under other
     labels. Its global-variable and unused-matrix slips do not change the points.
@@ -830,8 +823,8 @@ def needle_pose(entry, target, s=1.0, *, roll=0.0, x_ref=(1.0, 0.0, 0.0)) -> np.
         Rotation of the tool about its z axis [rad] from the reference x direction.
     x_ref : array_like, shape (3,), optional
         Direction the tool x axis leans towards (projected perpendicular to z); base +y is used
-        where the needle is within 1e-6 rad of ``x_ref``. Unlike the original's "radial" x (seed
-        inventory §5.2), it is defined for horizontal and vertical needles alike.
+        where the needle is within 1e-6 rad of ``x_ref``. Unlike the 2020 code's "radial" x (which
+        broke for vertical, horizontal and (1, 1, 1) needles), it is defined for every needle.
 
     Returns
     -------
@@ -1020,9 +1013,7 @@ def plan_entries(
     en, tg = check_points(entries, "entries"), check_points(target, "target")
     batch = np.broadcast_shapes(en.shape[:-1], tg.shape[:-1])
     en, tg = np.broadcast_to(en, batch + (3,)), np.broadcast_to(tg, batch + (3,))
-    qr = check_joints(q_ref, "q_ref")
-    if qr.shape != (6,):
-        raise ValueError(f"q_ref: expected shape (6,), got {qr.shape}")
+    qr = check_shape(q_ref, "q_ref", (6,))
     if int(n_line) != n_line or n_line < 2:
         raise ValueError(f"n_line: expected an integer >= 2, got {n_line!r}")
     n_line = int(n_line)
@@ -1092,25 +1083,9 @@ def plan_entries(
         if clearance is not None:
             ok &= cl > min_clearance
     tilt, az = entry_angles(en, tg, axis)
-    return EntryPlan(
-        *_ro(
-            np.array(en),
-            np.array(tg),
-            T[..., 0, :, :].copy(),
-            T[..., -1, :, :].copy(),
-            q,
-            reach,
-            n_sol,
-            elbow,
-            wrist,
-            shoulder,
-            step,
-            cl,
-            ok,
-            tilt,
-            az,
-        )
-    )
+    fields = (en, tg, T[..., 0, :, :], T[..., -1, :, :], q, reach, n_sol, elbow, wrist, shoulder)
+    fields += (step, cl, ok, tilt, az)
+    return EntryPlan(*(readonly(a, dtype=None) for a in fields))  # bool and int fields stay so
 
 
 # --------------------------------------------------------------------------------------------
@@ -1181,7 +1156,7 @@ def compare_kinematics(
         Recorded TCP positions [m]: the controller's own readout (pendant, RTDE: ``base`` frame)
         or a measuring device (then pass ``register=True``).
     calibrated : RobotModel
-        The robot's calibrated model (:func:`labkit.robots.load_calibration`).
+        The robot's calibrated model (:func:`labkit.factory_calibration.load_calibration`).
     nominal : RobotModel or str, optional
         Default ``calibrated.nominal``.
     R_meas : array_like, shape (N, 3, 3), optional
@@ -1218,12 +1193,10 @@ def compare_kinematics(
     qa = check_joints(q, "q")
     if qa.ndim != 2:
         raise ValueError(f"q: expected shape (N, 6), got {qa.shape}")
-    pm = check_points(p_meas, "p_meas")
-    if pm.shape != qa.shape[:-1] + (3,):
-        raise ValueError(f"p_meas: expected shape {qa.shape[:-1] + (3,)}, got {pm.shape}")
-    Rm = None if R_meas is None else check_rotations(R_meas, "R_meas")
-    if Rm is not None and Rm.shape != qa.shape[:-1] + (3, 3):
-        raise ValueError(f"R_meas: expected shape {qa.shape[:-1] + (3, 3)}, got {Rm.shape}")
+    pm = check_shape(p_meas, "p_meas", qa.shape[:-1] + (3,))
+    Rm = None
+    if R_meas is not None:
+        Rm = check_rotations(check_shape(R_meas, "R_meas", qa.shape[:-1] + (3, 3)), "R_meas")
     out = {}
     for key, mod in (("nominal", nom), ("calibrated", cal)):
         T = fk(qa, mod, tcp=tcp)
@@ -1240,8 +1213,8 @@ def compare_kinematics(
     return KinematicsComparison(
         distance_nominal=sn.distances,
         distance_calibrated=sc.distances,
-        angle_nominal=_ro(out["nominal"][1]),
-        angle_calibrated=_ro(out["calibrated"][1]),
+        angle_nominal=readonly(out["nominal"][1]),
+        angle_calibrated=readonly(out["calibrated"][1]),
         stats_nominal=sn,
         stats_calibrated=sc,
         explained=float(explained),

@@ -1,7 +1,7 @@
 r"""TCP and payload calibration by linear least squares, with residuals and uncertainty.
 
-The three teach-pendant procedures of chapter 4 (the 2020 report, section 7), done so that the
-result comes with residuals, standard errors and a diagnosis instead of a bare number:
+The three teach-pendant procedures of chapter 4 (the 2020 project's TCP and payload steps), done
+so that the result comes with residuals, standard errors and a diagnosis instead of a bare number:
 
 * :func:`tcp_position` -- the four-point (pivot) fit: the tool tip touches one fixed point with
   different orientations; solves :math:`R_i t + p_i = p` for the TCP offset ``t`` (flange frame) and
@@ -35,11 +35,14 @@ from ._checks import (
     check_points,
     check_positive,
     check_rotations,
+    check_shape,
     check_transforms,
     check_vectors,
+    freeze,
+    readonly,
 )
 from .robots import UR5E, RobotModel
-from .transforms import _rotvec_from_matrix, transform_from_pose6
+from .transforms import rotvec_from_matrix, transform_from_pose6
 
 __all__ = [
     "TCPPositionResult",
@@ -59,8 +62,8 @@ __all__ = [
     "FULL_RATING_COG_OFFSET",
 ]
 
-#: Magnitude of gravity the UR controller uses [m/s²] (shared/refdata/README.md: "UR controller
-#: gravity is 9.82 m/s²").
+#: Magnitude of gravity the UR controller uses [m/s²] (Universal Robots' controller configuration:
+#: ``gravity = [0, 0, 9.82]`` in ``data/real/ur5e_weijieyong/urcontrol.conf.UR5``).
 GRAVITY = 9.82
 
 #: CoG offset up to which labkit treats the rated payload as allowed [m]; beyond it the allowed
@@ -82,16 +85,10 @@ class PayloadRatingWarning(UserWarning):
 # --------------------------------------------------------------------------------------------
 
 
-def _readonly(a) -> np.ndarray:
-    a = np.array(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
-
-
 def _scalar(a):
     """0-d arrays become numpy scalars so that ``result.rms`` prints like a number."""
     a = np.asarray(a)
-    return a[()] if a.ndim == 0 else _readonly(a)
+    return a[()] if a.ndim == 0 else readonly(a)
 
 
 def _where(batch_shape: tuple, idx) -> str:
@@ -145,8 +142,7 @@ def _closest_pair(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     tr = tr.reshape(tr.shape[:-2] + (n * n,))
     k = np.argmax(tr, axis=-1)
     i, j = np.divmod(k, n)
-    pair = np.stack([np.minimum(i, j), np.maximum(i, j)], -1)
-    pair.setflags(write=False)
+    pair = freeze(np.stack([np.minimum(i, j), np.maximum(i, j)], -1))
     best = np.take_along_axis(tr, k[..., None], -1)[..., 0]
     return 2.0 * np.arcsin(np.sqrt(np.clip((6.0 - 2.0 * best) / 8.0, 0.0, 1.0))), pair
 
@@ -200,9 +196,7 @@ def urscript_set_tcp(pose6) -> str:
     >>> urscript_set_tcp([0.0, 0.0, 0.1, 0.0, 0.0, np.pi])
     'set_tcp(p[0.0, 0.0, 0.1, 0.0, 0.0, 3.141593])'
     """
-    x = check_vectors(pose6, "pose6", 6)
-    if x.shape != (6,):
-        raise ValueError(f"pose6: expected shape (6,), got {x.shape}")
+    x = check_shape(pose6, "pose6", (6,))
     return urscript.set_tcp(np.round(x, 6) + 0.0).to_script()
 
 
@@ -227,16 +221,15 @@ def urscript_set_target_payload(mass, cog) -> str:
     'set_target_payload(1.2, [0.0, 0.01, 0.05])'
     """
     m = check_positive(mass, "mass")
-    c = check_points(cog, "cog")
-    if c.shape != (3,):
-        raise ValueError(f"cog: expected shape (3,), got {c.shape}")
+    c = check_shape(cog, "cog", (3,))
     return urscript.set_target_payload(round(m, 4), np.round(c, 6) + 0.0).to_script()
 
 
 def _single(result, what: str) -> None:
     if np.ndim(result) != 0:
         raise ValueError(
-            f"urscript: expected a single {what}, got a batch of shape {np.shape(result)}")
+            f"urscript: expected a single {what}, got a batch of shape {np.shape(result)}"
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -411,15 +404,15 @@ def tcp_position(
         [np.concatenate([C, CRt], -1), np.concatenate([np.swapaxes(CRt, -1, -2), Cp], -1)], -2
     )
     return TCPPositionResult(
-        tcp=_readonly(t),
-        point=_readonly(point),
-        residuals=_readonly(r),
-        residual_norms=_readonly(rn),
+        tcp=readonly(t),
+        point=readonly(point),
+        residuals=readonly(r),
+        residual_norms=readonly(rn),
         rms=_scalar(np.sqrt(np.mean(rn**2, axis=-1))),
         max=_scalar(rn.max(axis=-1)),
-        std_tcp=_readonly(np.sqrt(np.diagonal(C, axis1=-2, axis2=-1))),
-        std_point=_readonly(np.sqrt(np.diagonal(Cp, axis1=-2, axis2=-1))),
-        cov=_readonly(cov),
+        std_tcp=readonly(np.sqrt(np.diagonal(C, axis1=-2, axis2=-1))),
+        std_point=readonly(np.sqrt(np.diagonal(Cp, axis1=-2, axis2=-1))),
+        cov=readonly(cov),
         sigma=_scalar(np.sqrt(sigma2)),
         condition=_scalar(cond),
         min_rotation_deg=_scalar(np.rad2deg(ang)),
@@ -615,15 +608,15 @@ def plane_fit(points, *, min_distance: float = 1e-3, min_angle_deg: float = 1.0)
         sigma = np.sqrt(np.einsum("...n,...n", d, d) / dof) if dof > 0 else np.full(batch, np.nan)
         std_tilt = np.rad2deg(sigma[..., None] / np.sqrt(lam[..., [2, 1]]))
     return PlaneFitResult(
-        T_base_plane=_readonly(T),
-        normal=_readonly(nrm),
-        centroid=_readonly(c),
-        residuals=_readonly(d),
+        T_base_plane=readonly(T),
+        normal=readonly(nrm),
+        centroid=readonly(c),
+        residuals=readonly(d),
         rms=_scalar(np.sqrt(np.mean(d**2, axis=-1))),
         max=_scalar(np.abs(d).max(axis=-1)),
         flatness=_scalar(d.max(axis=-1) - d.min(axis=-1)),
         std_offset=_scalar(sigma / np.sqrt(n_pts)),
-        std_tilt_deg=_readonly(std_tilt),
+        std_tilt_deg=readonly(std_tilt),
         n_points=n_pts,
     )
 
@@ -719,22 +712,22 @@ def tcp_pose(position, orientation=None) -> TCPPoseResult:
     if isinstance(position, TCPPositionResult):
         t, std = np.asarray(position.tcp), np.asarray(position.std_tcp)
     else:
-        t = check_points(position, "position")
+        t = position
         std = np.full(3, np.nan)
-    if t.shape != (3,):
-        raise ValueError(f"position: expected a single TCP offset of shape (3,), got {t.shape}")
-    R = np.eye(3) if orientation is None else check_transforms(
-        _pad(orientation), "orientation")[:3, :3]
+    t = check_shape(t, "position", (3,))  # a single TCP offset
+    R = (
+        np.eye(3)
+        if orientation is None
+        else check_transforms(_pad(orientation), "orientation")[:3, :3]
+    )
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = R, t
-    pose = np.concatenate([t, _rotvec_from_matrix(R)])
-    return TCPPoseResult(pose6=_readonly(pose), T_flange_tcp=_readonly(T), std_tcp=_readonly(std))
+    pose = np.concatenate([t, rotvec_from_matrix(R, check=False)])
+    return TCPPoseResult(pose6=readonly(pose), T_flange_tcp=readonly(T), std_tcp=readonly(std))
 
 
 def _pad(R) -> np.ndarray:
-    R = as_float_array(R, "orientation")
-    if R.shape != (3, 3):
-        raise ValueError(f"orientation: expected a rotation matrix of shape (3, 3), got {R.shape}")
+    R = check_shape(R, "orientation", (3, 3))
     T = np.eye(4)
     T[:3, :3] = R
     return T
@@ -818,18 +811,22 @@ def _gravity_diagnosis(u: np.ndarray) -> str:
     mean = mean / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
     spread = np.rad2deg(np.arccos(np.clip(u @ mean, -1.0, 1.0)).max())
     if spread <= 10.0:
-        return (f"in the flange frame gravity points within {spread:.1f}° of one direction "
-                f"{_fmt_vec(mean)} in all {n} poses (rotations about the vertical do not change "
-                f"it)")
+        return (
+            f"in the flange frame gravity points within {spread:.1f}° of one direction "
+            f"{_fmt_vec(mean)} in all {n} poses (rotations about the vertical do not change "
+            f"it)"
+        )
     cos = np.clip(u @ u.T, -1.0, 1.0)
     i, j = np.unravel_index(np.argmin(cos), cos.shape)
     near_i = cos[:, i] >= cos[:, j]
     a, b = np.flatnonzero(near_i), np.flatnonzero(~near_i)
     within = np.rad2deg(max(np.arccos(cos[a, i]).max(), np.arccos(cos[b, j]).max()))
-    return (f"in the flange frame gravity points along only two directions (within "
-            f"{within:.1f}°): {_fmt_vec(u[i])} in poses {', '.join(map(str, a))} and "
-            f"{_fmt_vec(u[j])} in poses {', '.join(map(str, b))}, which leaves the centre of "
-            f"gravity undetermined along a line")
+    return (
+        f"in the flange frame gravity points along only two directions (within "
+        f"{within:.1f}°): {_fmt_vec(u[i])} in poses {', '.join(map(str, a))} and "
+        f"{_fmt_vec(u[j])} in poses {', '.join(map(str, b))}, which leaves the centre of "
+        f"gravity undetermined along a line"
+    )
 
 
 def payload(
@@ -983,9 +980,10 @@ def payload(
         cog = v / w[..., None]
         var_w = s2f * Mf_inv[..., 0, 0]
         cov_v = s2t[..., None, None] * Mt_inv[..., :3, :3]
-        cov_c = cov_v / (w**2)[..., None, None] + (cog[..., :, None] * cog[..., None, :]) * (
-            var_w / w**2
-        )[..., None, None]
+        cov_c = (
+            cov_v / (w**2)[..., None, None]
+            + (cog[..., :, None] * cog[..., None, :]) * (var_w / w**2)[..., None, None]
+        )
     std_fb = np.sqrt(s2f[..., None] * np.diagonal(Mf_inv, axis1=-2, axis2=-1)[..., 1:])
     std_tb = np.sqrt(s2t[..., None] * np.diagonal(Mt_inv, axis1=-2, axis2=-1)[..., 3:])
 
@@ -994,34 +992,40 @@ def payload(
     offset = np.linalg.norm(cog, axis=-1)
     allowed = np.where(offset <= r0, m_max, m_max * r0 / np.maximum(offset, r0))
     for bad, text in (
-        (~(mass > 0), "is not positive: the wrenches show no payload -- check wrench_frame and the "
-         "sign convention of the sensor"),
+        (
+            ~(mass > 0),
+            "is not positive: the wrenches show no payload -- check wrench_frame and the "
+            "sign convention of the sensor",
+        ),
         (mass > m_max, f"exceeds the {_display(model)} rated payload of {m_max:g} kg"),
-        ((mass > 0) & (mass <= m_max) & (mass > allowed),
-         f"with its centre of gravity {{off:.0f}} mm from the flange centre exceeds labkit's "
-         f"{_display(model)} envelope ({m_max:g} kg up to {r0 * 1e3:.0f} mm, constant moment "
-         f"beyond; see labkit.calibration.FULL_RATING_COG_OFFSET)"),
+        (
+            (mass > 0) & (mass <= m_max) & (mass > allowed),
+            f"with its centre of gravity {{off:.0f}} mm from the flange centre exceeds labkit's "
+            f"{_display(model)} envelope ({m_max:g} kg up to {r0 * 1e3:.0f} mm, constant moment "
+            f"beyond; see labkit.calibration.FULL_RATING_COG_OFFSET)",
+        ),
     ):
         k = _first_bad(bad)
         if k is not None:
             mk = float(mass[k]) if batch else float(mass)
             off = float(offset[k]) * 1e3 if batch else float(offset) * 1e3
             warnings.warn(
-                f"payload: estimated mass {mk:.3f} kg " + text.format(off=off)
+                f"payload: estimated mass {mk:.3f} kg "
+                + text.format(off=off)
                 + (_where(batch, k) if batch else ""),
                 PayloadRatingWarning,
                 stacklevel=2,
             )
     return PayloadResult(
         mass=_scalar(mass),
-        cog=_readonly(cog),
-        force_bias=_readonly(xf[..., 1:]),
-        torque_bias=_readonly(xt[..., 3:]),
-        residuals=_readonly(np.concatenate([rf, rt], -1)),
+        cog=readonly(cog),
+        force_bias=readonly(xf[..., 1:]),
+        torque_bias=readonly(xt[..., 3:]),
+        residuals=readonly(np.concatenate([rf, rt], -1)),
         std_mass=_scalar(np.sqrt(var_w) / g),
-        std_cog=_readonly(np.sqrt(np.diagonal(cov_c, axis1=-2, axis2=-1))),
-        std_force_bias=_readonly(std_fb),
-        std_torque_bias=_readonly(std_tb),
+        std_cog=readonly(np.sqrt(np.diagonal(cov_c, axis1=-2, axis2=-1))),
+        std_force_bias=readonly(std_fb),
+        std_torque_bias=readonly(std_tb),
         rms_force=_scalar(np.sqrt(np.mean(rf**2, axis=(-2, -1)))),
         rms_torque=_scalar(np.sqrt(np.mean(rt**2, axis=(-2, -1)))),
         condition_force=_scalar(cf),
@@ -1030,5 +1034,5 @@ def payload(
         closest_poses=pair,
         gravity=g,
         n_poses=n,
-        cov_cog=_readonly(cov_c),
+        cov_cog=readonly(cov_c),
     )

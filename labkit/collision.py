@@ -1,98 +1,28 @@
-r"""Collision geometry: the report's measures, true clearances, obstacles, the UR5e capsule model.
+r"""Collision geometry: true clearances, obstacles, the arm's capsule model, the 2020 measures.
 
-Two families of functions sit side by side, batched over leading dimensions like the rest of labkit.
+Batched over leading dimensions like the rest of labkit. Every ``*_distance`` is a signed
+clearance [m]: positive when the bodies are apart, 0 when they touch, negative when they overlap
+(minus the depth of the deepest segment point for a half-space or a box; the axis distance minus
+the radii for round bodies). Degenerate input (zero-length or parallel segments, vertical
+needles, touching contacts) gives a finite answer.
 
-* **The report's measures**, kept for teaching and comparison (work report §3.1-§3.2; the original
-  code in the seed inventory §7 and §9): :func:`report_segment_sphere` (the quadratic
-  discriminant) and :func:`report_segment_plane` (line-plane intersection). They are *not*
-  distances: the inventory measured 48.47 where the true clearance is 1.0.
-* **True clearances**: :func:`segment_sphere_distance`, :func:`segment_plane_distance` (signed),
-  :func:`segment_rectangle_distance`, :func:`segment_box_distance` (signed),
-  :func:`segment_segment_distance`, :func:`capsule_distance` and
-  :func:`closest_points_segment_segment`.
-
-Sign convention
----------------
-Every ``*_distance`` is a clearance [m]: positive when the bodies are apart, 0 when they touch,
-negative when they overlap (for a half-space or a box, minus the depth of the deepest point of the
-segment; for round bodies, the axis distance minus the radii). A segment crossing a sphere, a
-rectangle or another segment gives exactly or nearly 0; no result depends on an exact float
-comparison, and degenerate input (zero-length segments, parallel segments, vertical needles,
-touching contacts) gives a finite answer.
-
-Closest points
---------------
-With ``return_points=True`` a function returns a :class:`ClosestPoints`: ``point_a`` on the first
-body (the segment or capsule), ``point_b`` on the second, and a unit ``normal`` such that
-``point_a = point_b + distance * normal`` in every case, also when the bodies overlap (then the two
-points have crossed). ``s`` (and ``t`` for two segments) are the parameters of the closest points
-along the segments, ``p1 + s (p2 - p1)``.
-
+Distances
+    :func:`segment_sphere_distance`, :func:`segment_plane_distance`,
+    :func:`segment_rectangle_distance`, :func:`segment_box_distance`,
+    :func:`segment_segment_distance`, :func:`capsule_distance`,
+    :func:`closest_points_segment_segment`. With ``return_points=True`` they return a
+    :class:`ClosestPoints`, with ``point_a = point_b + distance * normal`` in every case.
 Obstacles
----------
-A small family of frozen dataclasses, :class:`Sphere`, :class:`Capsule`, :class:`Needle` (a
-capsule that also has the report's chain-of-spheres view), :class:`Plane` (a half-space),
-:class:`Rectangle` (a bounded sheet, e.g. :data:`REPORT_TABLE`) and :class:`Box`. They share one
-mechanism: ``obstacle.distance(p1, p2, radius=0.0)`` is the clearance between the capsule
-(segment ``p1``-``p2`` swept by ``radius``) and the obstacle, batched; :func:`clearance` calls the
-same kernels for a whole trajectory, grouping obstacles of one kind into a single array call.
-
-Robot capsule model
--------------------
-:func:`link_capsules` covers the arm with capsules built from :func:`labkit.kinematics.joint_frames`
-(DH origins :math:`o_i`, joint-2 axis :math:`z_1`; ``so``/``eo`` are the model's
-``shoulder_offset``/``elbow_offset``, the sideways offsets of the upper-arm and forearm tubes from
-the arm plane along the joint axes, as in the ROS 2 description's ``physical_parameters.yaml``,
-whose URDF places the upper-arm and forearm meshes at ``z = shoulder_offset`` and
-``z = elbow_offset`` in the link frames whose z is the joint axis):
-
-=========  =======================================  ============  ==============================
-capsule    segment                                  radius        covers
-=========  =======================================  ============  ==============================
-base       :math:`o_0 + r z_0 \to o_1`              shoulder      base and joint-1 housing
-shoulder   :math:`o_1 \to o_1 + so\,z_1`            shoulder      joint-2 housing
-upper_arm  :math:`o_1 + so\,z_1 \to o_2 + so\,z_1`  upper_arm     upper-arm tube
-elbow      :math:`o_2 + so\,z_1 \to o_2 + eo\,z_1`  elbow         joint-3 housing
-forearm    :math:`o_2 + eo\,z_1 \to o_3 + eo\,z_1`  forearm       forearm tube
-wrist_1    :math:`o_3 + eo\,z_1 \to o_4`            wrist         joint-4 housing (along z1)
-wrist_2    :math:`o_4 \to o_5`                      wrist         joint-5 housing (along z4)
-wrist_3    :math:`o_5 \to o_6`                      wrist         joint-6 housing to the flange
-tool       :math:`o_6 \to p_{tcp}`                  tool_radius   tool, only when ``tcp`` given
-=========  =======================================  ============  ==============================
-
-Radii are the model's ``radii`` (for the UR5e the ROS 2 description's hand-measured values,
-UniversalRobots/Universal_Robots_ROS2_Description 2.4.5 ``config/ur5e/physical_parameters.yaml``:
-shoulder 0.060, upper arm 0.054, elbow 0.060, forearm 0.040, wrist 0.045 m; the base link there is
-also 0.06). The base capsule starts one radius above the mounting face, so its cap touches the
-mounting plane z = 0 without going through it. The joint housings are separate capsules because
-one straight capsule cannot cover the L-shaped shoulder and elbow: without them the joint-2 axis
-from 0.060 to 0.084 m and the joint-3 axis from 0.047 to 0.084 m off the arm plane, and most of
-the 0.06 m-radius housings around them, would lie outside every capsule.
-
-Self-collision
---------------
-:func:`self_collision_pairs` lists the capsule pairs at least three apart in the chain
-(``j - i >= 3``): 15 pairs for the 8 arm capsules, 21 with the tool. Excluded are
-
-* neighbours (``j = i + 1``): they share an endpoint (the joint between them), so their capsule
-  distance is always :math:`-(r_i + r_j)` and the model would flag every configuration, while the
-  real joint is built so that the two bodies never collide;
-* pairs two apart (``j = i + 2``): the capsule between them is a joint housing perpendicular to
-  both, so their clearance is a constant of the design, the same for every q (UR5e values):
-  base-upper_arm ``so - r_sh - r_ua`` = 0.024 m, shoulder-elbow ``|a2| - r_sh - r_el`` = 0.305 m,
-  upper_arm-forearm ``so - eo - r_ua - r_fa`` = 0.037 m, elbow-wrist_1 ``|a3| - r_el - r_w`` =
-  0.287 m, forearm-wrist_2 ``d4 - eo - r_fa - r_w`` = 0.041 m, wrist_1-wrist_3 ``d5 - 2 r_w`` =
-  0.0097 m, and wrist_2-tool ``d6 - r_w - r_tool`` for any tool pointing away from the flange.
-  Checking them adds nothing, and a clearance margin above the constant would flag every pose.
-
-The report's patient
---------------------
-The original's patient is the rectangle z = 0, x in [-0.8, -0.25], y in [-0.75, 0.75] m
-(:data:`REPORT_TABLE`; inventory §9). A :class:`Rectangle` is a thin sheet: a link wholly below it
-is not "inside" it. Use :class:`Plane` (half-space, signed) or :class:`Box` for a solid patient;
-a link wholly below a plane then has a negative clearance. A plane through the mounting face z = 0
-touches the base capsule (clearance 0); pass ``allow=[("base", k)]`` to :func:`clearance` when
-obstacle ``k`` is the surface the robot stands on and a positive margin is used.
+    :class:`Sphere`, :class:`Capsule`, :class:`Needle` (a capsule that also has the 2020
+    chain-of-spheres view), :class:`Plane` (a half-space), :class:`Rectangle` (a thin sheet, e.g.
+    :data:`REPORT_TABLE`) and :class:`Box`, each with ``obstacle.distance(p1, p2, radius=0.0)``.
+The arm
+    :func:`link_capsules` (nine capsules), :func:`self_collision_pairs` and :func:`clearance`,
+    which checks whole trajectories against obstacles and against the arm itself.
+The 2020 measures
+    :func:`report_segment_sphere` (quadratic discriminant) and :func:`report_segment_plane`
+    (line-plane intersection), kept for teaching and comparison. They are *not* distances: the
+    2020 code's own example gives 48.47 where the true clearance is 1.0.
 """
 
 from __future__ import annotations
@@ -102,7 +32,7 @@ from itertools import combinations, product
 
 import numpy as np
 
-from ._checks import as_float_array, check_joints, check_rotations
+from ._checks import as_float_array, check_joints, check_rotations, freeze, readonly
 from .kinematics import joint_frames, tcp_transform
 from .robots import UR5E, RobotModel, get_model
 
@@ -134,7 +64,15 @@ __all__ = [
 ]
 
 LINK_NAMES = (
-    "base", "shoulder", "upper_arm", "elbow", "forearm", "wrist_1", "wrist_2", "wrist_3", "tool",
+    "base",
+    "shoulder",
+    "upper_arm",
+    "elbow",
+    "forearm",
+    "wrist_1",
+    "wrist_2",
+    "wrist_3",
+    "tool",
 )
 
 _TINY = 1e-300  # division guard only (never a geometric decision)
@@ -212,8 +150,9 @@ def _batch_shape(items) -> tuple[int, ...]:
         return np.broadcast_shapes(*shapes)
     except ValueError:
         text = ", ".join(f"{n} {a.shape}" for n, a, _ in items)
-        raise ValueError(f"{', '.join(n for n, _, _ in items)}: batch shapes do not broadcast "
-                         f"(got {text})") from None
+        raise ValueError(
+            f"{', '.join(n for n, _, _ in items)}: batch shapes do not broadcast (got {text})"
+        ) from None
 
 
 def _flat3(a: np.ndarray, shape) -> np.ndarray:
@@ -372,8 +311,9 @@ def _to_local(vec, Rf):
 
 
 def _to_world(vec, Rf):
-    return np.stack([Rf[3 * i] * vec[0] + Rf[3 * i + 1] * vec[1] + Rf[3 * i + 2] * vec[2]
-                     for i in range(3)])
+    return np.stack(
+        [Rf[3 * i] * vec[0] + Rf[3 * i + 1] * vec[1] + Rf[3 * i + 2] * vec[2] for i in range(3)]
+    )
 
 
 def _box_kink_matrices():
@@ -392,10 +332,7 @@ def _box_kink_matrices():
             ax, ah, ad = np.zeros(3), np.zeros(3), np.zeros(3)
             ax[i], ax[j], ah[i], ah[j], ad[i], ad[j] = -si, sj, 1.0, -1.0, si, -sj
             Ax.append(ax), Ah.append(ah), Ad.append(ad)
-    out = tuple(np.array(x) for x in (Ax, Ah, Ad))
-    for x in out:
-        x.setflags(write=False)
-    return out
+    return freeze(*(np.array(x) for x in (Ax, Ah, Ad)))
 
 
 _BOX_AX, _BOX_AH, _BOX_AD = _box_kink_matrices()
@@ -499,8 +436,9 @@ def _k_box(a0, u, center, Rf, half):
             k = np.flatnonzero(near)
             x0k, dxk, hk = x0[:, k], dx[:, k], half[:, k]
             kinks = _safe_div(_BOX_AX @ x0k + _BOX_AH @ hk, _BOX_AD @ dxk)  # (15, k)
-            T = np.clip(np.concatenate([np.zeros((1, k.size)), np.ones((1, k.size)), kinks]),
-                        0.0, 1.0)
+            T = np.clip(
+                np.concatenate([np.zeros((1, k.size)), np.ones((1, k.size)), kinks]), 0.0, 1.0
+            )
             G = np.max([np.abs(x0k[i] + T * dxk[i]) - hk[i] for i in range(3)], axis=0)
             best = np.argmin(G, axis=0)
             g = G[best, np.arange(k.size)]
@@ -516,23 +454,23 @@ def _k_box(a0, u, center, Rf, half):
 
 
 # ------------------------------------------------------------------------------------------------
-# the report's measures
+# the 2020 measures
 # ------------------------------------------------------------------------------------------------
 
 
 def report_segment_sphere(p1, p2, center, radius, *, miss: str = "endpoint"):
-    r"""The report's segment-sphere measure (quadratic discriminant), for teaching and comparison.
+    r"""The 2020 segment-sphere measure (quadratic discriminant), for teaching and comparison.
 
-    Substituting :math:`p = p_1 + u (p_2 - p_1)` into the sphere gives :math:`a u^2 + b u + c = 0`
-    (work report eqs. 11-16). The measure is
+    Substituting :math:`p = p_1 + u (p_2 - p_1)` into the sphere gives :math:`a u^2 + b u + c = 0`,
+    as the 2020 project derived it. The measure is
 
     * 0 when a root lies in [0, 1] (the segment meets the sphere's surface);
     * when the line meets the sphere but the segment does not, the smallest distance between an
-      intersection point and an endpoint of the segment (the report's "minimum distance");
+      intersection point and an endpoint of the segment (the 2020 "minimum distance");
     * when the line misses (discriminant < 0): ``miss="endpoint"`` gives the distance from the
-      nearer endpoint to the sphere, :math:`\min(|c - p_1|, |c - p_2|) - r`, as the original's
+      nearer endpoint to the sphere, :math:`\min(|c - p_1|, |c - p_2|) - r`, as the 2020
       ``Collision/cylinder.py`` printed it; ``miss="flag"`` gives -1, as
-      ``collision_check_v1/v2.py`` returned it (the report itself is silent on this case).
+      ``collision_check_v1/v2.py`` returned it (the 2020 derivation is silent on this case).
 
     Parameters
     ----------
@@ -548,26 +486,26 @@ def report_segment_sphere(p1, p2, center, radius, *, miss: str = "endpoint"):
     Returns
     -------
     measure : ndarray, shape (...)
-        The report's value (not a distance; see Notes).
+        The 2020 value (not a distance; see Notes).
 
     Notes
     -----
     .. math:: a = |p_2 - p_1|^2,\quad b = 2 (p_2 - p_1)\cdot(p_1 - c),\quad
               c' = |p_1 - c|^2 - r^2,\quad \Delta = b^2 - 4 a c'
 
-    (:math:`c'` equals the report's eq. 15, computed without its cancellation.)
+    (:math:`c'` equals the 2020 derivation's constant term, computed without its cancellation.)
 
     Where it misleads:
 
     * It is not a clearance. A segment that passes close by the sphere's side is judged by its
       endpoints: segment (-50, 2.6, 4)-(50, 2.6, 4) and sphere (0, 0, 4), r = 1.6 give 48.47 where
-      the true clearance is 1.0 (seed inventory §7; :func:`segment_sphere_distance`).
+      the true clearance is 1.0 (the 2020 code run on this input; :func:`segment_sphere_distance`).
     * When only the line meets the sphere, the value is a distance along the line to the
-      intersection, larger than the clearance (for the inventory's needle (2, 2, 1)-(6, 8, 6),
+      intersection, larger than the clearance (for the 2020 test needle (2, 2, 1)-(6, 8, 6),
       r = 1.6, and segment (5, 5, 1)-(9, 9, 1): 1.626 where the chain's clearance is 0.935).
     * A segment wholly inside the sphere has no root in [0, 1] and gets a positive value.
     * At tangency (:math:`\Delta \approx 0`) the answer flips on rounding.
-    * A zero-length segment has no line (the original divides by a = 0): it returns 0 inside the
+    * A zero-length segment has no line (the 2020 code divides by a = 0): it returns 0 inside the
       sphere and :math:`|p_1 - c| - r` outside.
 
     Examples
@@ -613,24 +551,24 @@ def report_segment_sphere(p1, p2, center, radius, *, miss: str = "endpoint"):
 
 
 def report_segment_plane(p1, p2, point, normal, *, parallel_tol: float = 1e-6):
-    r"""The report's segment-plane measure (line-plane intersection), for teaching and comparison.
+    r"""The 2020 segment-plane measure (line-plane intersection), for teaching and comparison.
 
-    With :math:`u = p_2 - p_1` and :math:`s_I = n\cdot(V_0 - p_1) / n\cdot u` (work report
-    eqs. 17-22) the measure is 0 when the segment crosses the plane (:math:`0 \le s_I \le 1`),
+    With :math:`u = p_2 - p_1` and :math:`s_I = n\cdot(V_0 - p_1) / n\cdot u` (the 2020
+    derivation) the measure is 0 when the segment crosses the plane (:math:`0 \le s_I \le 1`),
     the smallest distance from an endpoint to the intersection point :math:`I = p_1 + s_I u` when
-    only the line crosses, and -1 when the segment is parallel to the plane (eq. 19).
+    only the line crosses, and -1 when the segment is parallel to the plane.
 
     Parameters
     ----------
     p1, p2 : array_like, shape (..., 3)
         Segment endpoints [m].
     point : array_like, shape (..., 3)
-        A point of the plane (the report's :math:`V_0`) [m].
+        A point of the plane (the 2020 :math:`V_0`) [m].
     normal : array_like, shape (..., 3)
         Plane normal (any length > 0).
     parallel_tol : float, optional
         The segment counts as parallel when :math:`|\hat n\cdot\hat u| \le` ``parallel_tol``
-        (the original's ε = 1e-6 on unit vectors).
+        (the 2020 ε = 1e-6 on unit vectors).
 
     Returns
     -------
@@ -644,7 +582,7 @@ def report_segment_plane(p1, p2, point, normal, *, parallel_tol: float = 1e-6):
       the true clearance :math:`\min(|h_1|, |h_2|)` and unbounded for near-parallel segments.
     * A parallel segment gets -1 whatever its height: lying in the plane, or below it.
     * A segment wholly below the plane (inside the patient) gets a positive value, i.e. "free"
-      (inventory §9); :func:`segment_plane_distance` is negative there.
+      (as in the 2020 plane check); :func:`segment_plane_distance` is negative there.
     * A zero-length segment satisfies :math:`n\cdot u = 0` and gets -1.
 
     Examples
@@ -676,8 +614,9 @@ def report_segment_plane(p1, p2, point, normal, *, parallel_tol: float = 1e-6):
 # ------------------------------------------------------------------------------------------------
 
 
-def _evaluate(kernel, p1, p2, radius, params, return_points: bool, t_out: bool = False,
-              rname: str = "radius"):
+def _evaluate(
+    kernel, p1, p2, radius, params, return_points: bool, t_out: bool = False, rname: str = "radius"
+):
     """Run an obstacle kernel on broadcast, flattened inputs; shape the result."""
     items = [("p1", p1, 1), ("p2", p2, 1), (rname, radius, 0)] + list(params)
     shape = _batch_shape(items)
@@ -690,8 +629,9 @@ def _evaluate(kernel, p1, p2, radius, params, return_points: bool, t_out: bool =
         elif core == 1:
             flat.append(_flat3(arr, shape))
         else:  # (..., 3, 3) rotation -> (9, M)
-            flat.append(np.ascontiguousarray(
-                np.broadcast_to(arr, tuple(shape) + (3, 3)).reshape(-1, 9).T))
+            flat.append(
+                np.ascontiguousarray(np.broadcast_to(arr, tuple(shape) + (3, 3)).reshape(-1, 9).T)
+            )
     res = kernel(a0, a1 - a0, *flat)
     h, s, pa, pb, n = res[:5]
     dist = (h - r).reshape(shape)
@@ -743,8 +683,14 @@ def segment_sphere_distance(p1, p2, center, radius, *, return_points: bool = Fal
     """
     c = _points(center, "center")
     r = _nonneg(radius, "radius")
-    return _evaluate(_k_sphere, _points(p1, "p1"), _points(p2, "p2"), np.zeros(()),
-                     [("center", c, 1), ("radius", r, 0)], _check_return_points(return_points))
+    return _evaluate(
+        _k_sphere,
+        _points(p1, "p1"),
+        _points(p2, "p2"),
+        np.zeros(()),
+        [("center", c, 1), ("radius", r, 0)],
+        _check_return_points(return_points),
+    )
 
 
 def segment_plane_distance(p1, p2, point, normal, *, return_points: bool = False):
@@ -779,8 +725,14 @@ def segment_plane_distance(p1, p2, point, normal, *, return_points: bool = False
     """
     v0 = _points(point, "point")
     n = _direction(normal, "normal")
-    return _evaluate(_k_plane, _points(p1, "p1"), _points(p2, "p2"), np.zeros(()),
-                     [("point", v0, 1), ("normal", n, 1)], _check_return_points(return_points))
+    return _evaluate(
+        _k_plane,
+        _points(p1, "p1"),
+        _points(p2, "p2"),
+        np.zeros(()),
+        [("point", v0, 1), ("normal", n, 1)],
+        _check_return_points(return_points),
+    )
 
 
 def _rect_frame(center, half_u, half_v, names=("center", "half_u", "half_v")):
@@ -792,8 +744,10 @@ def _rect_frame(center, half_u, half_v, names=("center", "half_u", "half_v")):
     eu, ev = hu / lu[..., None], hv / lv[..., None]
     cosang = np.abs((eu * ev).sum(-1))
     if np.any(cosang > _PERP_TOL):
-        raise ValueError(f"{names[1]}, {names[2]}: expected perpendicular half-edge vectors, got "
-                         f"|cos angle| = {cosang.max():.3g}")
+        raise ValueError(
+            f"{names[1]}, {names[2]}: expected perpendicular half-edge vectors, got "
+            f"|cos angle| = {cosang.max():.3g}"
+        )
     en = np.cross(eu, ev)
     en = en / np.linalg.norm(en, axis=-1, keepdims=True)
     ev = np.cross(en, eu)
@@ -825,12 +779,12 @@ def segment_rectangle_distance(p1, p2, center, half_u, half_v, *, return_points:
     Notes
     -----
     Computed as the distance to a box of zero thickness (see :func:`segment_box_distance`): exact,
-    with no equality test on the crossing point. The original's ``I[2] == 0`` test missed 1015 of
-    10 000 crossings of the report's table (inventory §9).
+    with no equality test on the crossing point. The 2020 ``I[2] == 0`` test missed 1015 of
+    10 000 crossings of the 2020 table.
 
     Examples
     --------
-    >>> c, u, v = [-0.525, 0, 0], [0.275, 0, 0], [0, 0.75, 0]  # the report's table
+    >>> c, u, v = [-0.525, 0, 0], [0.275, 0, 0], [0, 0.75, 0]  # the 2020 table
     >>> float(segment_rectangle_distance([-0.5, 0, 0.1], [-0.5, 0.2, -0.1], c, u, v))
     0.0
     >>> d = segment_rectangle_distance([0, 0, 0.3], [-0.1, 0, 0.3], c, u, v)
@@ -838,13 +792,19 @@ def segment_rectangle_distance(p1, p2, center, half_u, half_v, *, return_points:
     True
     """
     c, R, half = _rect_frame(center, half_u, half_v)
-    return _evaluate(_k_box, _points(p1, "p1"), _points(p2, "p2"), np.zeros(()),
-                     [("center", c, 1), ("rotation", R, 2), ("half", half, 1)],
-                     _check_return_points(return_points))
+    return _evaluate(
+        _k_box,
+        _points(p1, "p1"),
+        _points(p2, "p2"),
+        np.zeros(()),
+        [("center", c, 1), ("rotation", R, 2), ("half", half, 1)],
+        _check_return_points(return_points),
+    )
 
 
-def segment_box_distance(p1, p2, center, half_extents, rotation=None, *,
-                         return_points: bool = False):
+def segment_box_distance(
+    p1, p2, center, half_extents, rotation=None, *, return_points: bool = False
+):
     r"""Signed clearance between a segment and an oriented box (negative inside).
 
     Parameters
@@ -886,9 +846,14 @@ def segment_box_distance(p1, p2, center, half_extents, rotation=None, *,
     if np.any(h <= 0.0):
         raise ValueError(f"half_extents: expected values > 0 [m], got {h[h <= 0.0].ravel()[0]}")
     R = np.eye(3) if rotation is None else check_rotations(rotation, "rotation")
-    return _evaluate(_k_box, _points(p1, "p1"), _points(p2, "p2"), np.zeros(()),
-                     [("center", c, 1), ("rotation", R, 2), ("half_extents", h, 1)],
-                     _check_return_points(return_points))
+    return _evaluate(
+        _k_box,
+        _points(p1, "p1"),
+        _points(p2, "p2"),
+        np.zeros(()),
+        [("center", c, 1), ("rotation", R, 2), ("half_extents", h, 1)],
+        _check_return_points(return_points),
+    )
 
 
 def segment_segment_distance(p1, p2, q1, q2, *, return_points: bool = False):
@@ -928,9 +893,15 @@ def segment_segment_distance(p1, p2, q1, q2, *, return_points: bool = False):
     1.118033988749895
     """
     q1, q2 = _points(q1, "q1"), _points(q2, "q2")
-    return _evaluate(_k_capsule, _points(p1, "p1"), _points(p2, "p2"), np.zeros(()),
-                     [("q1", q1, 1), ("q2", q2, 1), ("r2", np.zeros(()), 0)],
-                     _check_return_points(return_points), t_out=True)
+    return _evaluate(
+        _k_capsule,
+        _points(p1, "p1"),
+        _points(p2, "p2"),
+        np.zeros(()),
+        [("q1", q1, 1), ("q2", q2, 1), ("r2", np.zeros(()), 0)],
+        _check_return_points(return_points),
+        t_out=True,
+    )
 
 
 def capsule_distance(p1, p2, r1, q1, q2, r2, *, return_points: bool = False):
@@ -962,9 +933,16 @@ def capsule_distance(p1, p2, r1, q1, q2, r2, *, return_points: bool = False):
     """
     r1, r2 = _nonneg(r1, "r1"), _nonneg(r2, "r2")
     q1, q2 = _points(q1, "q1"), _points(q2, "q2")
-    return _evaluate(_k_capsule, _points(p1, "p1"), _points(p2, "p2"), r1,
-                     [("q1", q1, 1), ("q2", q2, 1), ("r2", r2, 0)],
-                     _check_return_points(return_points), t_out=True, rname="r1")
+    return _evaluate(
+        _k_capsule,
+        _points(p1, "p1"),
+        _points(p2, "p2"),
+        r1,
+        [("q1", q1, 1), ("q2", q2, 1), ("r2", r2, 0)],
+        _check_return_points(return_points),
+        t_out=True,
+        rname="r1",
+    )
 
 
 def closest_points_segment_segment(p1, p2, q1, q2) -> ClosestPoints:
@@ -998,26 +976,63 @@ def closest_points_segment_segment(p1, p2, q1, q2) -> ClosestPoints:
 # ------------------------------------------------------------------------------------------------
 
 
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
+def _positive(x, name: str) -> np.ndarray:
+    arr = _points(x, name)
+    if np.any(arr <= 0.0):
+        raise ValueError(f"{name}: expected values > 0 [m], got {arr[arr <= 0.0].ravel()[0]}")
+    return arr
+
+
+def _rotation(R, name: str) -> np.ndarray:
+    return np.eye(3) if R is None else check_rotations(R, name)
+
+
+def _count(n, name: str) -> int:
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ValueError(f"{name}: expected an integer >= 1, got {n!r}")
+    return int(n)
 
 
 class Obstacle:
     """Base of the obstacle family: one mechanism, :meth:`distance`, for every kind.
 
     A subclass is a frozen dataclass whose array fields may carry leading batch dimensions (a
-    :class:`Sphere` with ``center`` of shape (5, 3) is five spheres); it names its kernel and its
-    parameters, and :meth:`distance` broadcasts them against the capsules it is given.
+    :class:`Sphere` with ``center`` of shape (5, 3) is five spheres). It declares
+
+    * ``_kernel``: the distance kernel, called with the segment and the parameters;
+    * ``_fields``: ``(name, check, core)`` per field. On construction every field is replaced by
+      ``check(value, name)`` (made read-only when it is an array); ``core`` is the number of
+      trailing dimensions of one item (0 for a radius, 1 for a point, 2 for a rotation), or
+      ``None`` for a field the kernel does not take.
+
+    The kernel's parameters are the fields with a ``core``, in table order (a subclass whose
+    parameters are derived from its fields overrides ``_derive`` and ``_params``), and
+    :meth:`distance` broadcasts them against the capsules it is given.
     """
 
     _kernel = None  # set by subclasses
+    _fields: tuple = ()
+
+    def __post_init__(self):
+        for name, check, _ in self._fields:
+            value = check(getattr(self, name), name)
+            if isinstance(value, np.ndarray):
+                value = readonly(value)
+            object.__setattr__(self, name, value)
+        self._derive()
+        _batch_shape(self._params())  # the fields' batch shapes must broadcast
+
+    def _derive(self) -> None:
+        """Compute derived kernel parameters from the checked fields (none by default)."""
 
     def _params(self) -> list[tuple[str, np.ndarray, int]]:
-        # every concrete obstacle (Sphere, Capsule, Plane, Rectangle, Box) overrides this
-        raise TypeError(f"{type(self).__name__} is not a concrete obstacle: it names no kernel "
-                        "parameters")
+        if type(self)._kernel is None:
+            raise TypeError(
+                f"{type(self).__name__} is not a concrete obstacle: it names no kernel parameters"
+            )
+        return [
+            (name, getattr(self, name), core) for name, _, core in self._fields if core is not None
+        ]
 
     @property
     def batch_shape(self) -> tuple[int, ...]:
@@ -1041,25 +1056,14 @@ class Obstacle:
         distance : ndarray, shape (...)
             Broadcast over the capsules' and the obstacle's batch dimensions [m].
         """
-        return _evaluate(type(self)._kernel, _points(p1, "p1"), _points(p2, "p2"),
-                         _nonneg(radius, "radius"), self._params(),
-                         _check_return_points(return_points))
-
-
-def _kernel_sphere(a0, u, center, radius):
-    return _k_sphere(a0, u, center, radius)
-
-
-def _kernel_capsule(a0, u, p1, p2, radius):
-    return _k_capsule(a0, u, p1, p2, radius)
-
-
-def _kernel_plane(a0, u, point, normal):
-    return _k_plane(a0, u, point, normal)
-
-
-def _kernel_box(a0, u, center, Rf, half):
-    return _k_box(a0, u, center, Rf, half)
+        return _evaluate(
+            type(self)._kernel,
+            _points(p1, "p1"),
+            _points(p2, "p2"),
+            _nonneg(radius, "radius"),
+            self._params(),
+            _check_return_points(return_points),
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -1082,15 +1086,8 @@ class Sphere(Obstacle):
     center: np.ndarray
     radius: np.ndarray
 
-    _kernel = staticmethod(_kernel_sphere)
-
-    def __post_init__(self):
-        object.__setattr__(self, "center", _readonly(_points(self.center, "center")))
-        object.__setattr__(self, "radius", _readonly(_nonneg(self.radius, "radius")))
-        _batch_shape(self._params())
-
-    def _params(self):
-        return [("center", self.center, 1), ("radius", self.radius, 0)]
+    _kernel = staticmethod(_k_sphere)
+    _fields = (("center", _points, 1), ("radius", _nonneg, 0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -1114,25 +1111,17 @@ class Capsule(Obstacle):
     p2: np.ndarray
     radius: np.ndarray
 
-    _kernel = staticmethod(_kernel_capsule)
-
-    def __post_init__(self):
-        object.__setattr__(self, "p1", _readonly(_points(self.p1, "p1")))
-        object.__setattr__(self, "p2", _readonly(_points(self.p2, "p2")))
-        object.__setattr__(self, "radius", _readonly(_nonneg(self.radius, "radius")))
-        _batch_shape(self._params())
-
-    def _params(self):
-        return [("p1", self.p1, 1), ("p2", self.p2, 1), ("radius", self.radius, 0)]
+    _kernel = staticmethod(_k_capsule)
+    _fields = (("p1", _points, 1), ("p2", _points, 1), ("radius", _nonneg, 0))
 
 
 @dataclass(frozen=True, eq=False)
 class Needle(Capsule):
-    r"""A surgical needle from ``p1`` to ``p2``: an exact capsule and the report's chain of spheres.
+    r"""A surgical needle from ``p1`` to ``p2``: an exact capsule and the 2020 chain of spheres.
 
-    As an obstacle (:meth:`distance`, :func:`clearance`) it is the capsule. The report's view
-    (work report eq. 10) places ``n_spheres`` spheres of the same radius along
-    :math:`p_1 + \lambda (p_2 - p_1)`; as in the original (inventory §7) :math:`\lambda = k/n`,
+    As an obstacle (:meth:`distance`, :func:`clearance`) it is the capsule. The 2020 view
+    places ``n_spheres`` spheres of the same radius along
+    :math:`p_1 + \lambda (p_2 - p_1)`; as in the 2020 code :math:`\lambda = k/n`,
     k = 1..n, so the first sphere is not at ``p1`` and, whenever the spacing :math:`L/n` exceeds
     :math:`2r`, the chain leaves gaps that the capsule does not have (a 100 mm needle with
     r = 1.6 mm: centres 14.3 mm apart, 11.1 mm of axis uncovered between neighbours and 12.7 mm
@@ -1141,11 +1130,11 @@ class Needle(Capsule):
     Attributes
     ----------
     p1, p2 : ndarray, shape (..., 3)
-        Needle ends [m]. Vertical needles are fine (the original's ellipsoid gave NaN there).
+        Needle ends [m]. Vertical needles are fine (the 2020 ellipsoid test gave NaN there).
     radius : ndarray, shape (...)
         Radius [m].
     n_spheres : int, optional
-        Spheres in the report's chain (the original used 7).
+        Spheres in the 2020 chain (the 2020 code used 7).
 
     Examples
     --------
@@ -1157,24 +1146,19 @@ class Needle(Capsule):
 
     n_spheres: int = 7
 
-    def __post_init__(self):
-        super().__post_init__()
-        n = self.n_spheres
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-            raise ValueError(f"n_spheres: expected an integer >= 1, got {n!r}")
-        object.__setattr__(self, "n_spheres", int(n))
+    _fields = Capsule._fields + (("n_spheres", _count, None),)
 
     @property
     def sphere_centers(self) -> np.ndarray:
-        """Centres of the report's chain, shape (..., n_spheres, 3) [m]."""
+        """Centres of the 2020 chain, shape (..., n_spheres, 3) [m]."""
         lam = np.arange(1, self.n_spheres + 1) / self.n_spheres
         return self.p1[..., None, :] + lam[:, None] * (self.p2 - self.p1)[..., None, :]
 
     def report_distance(self, p1, p2, *, miss: str = "endpoint"):
-        """The report's measure for segment p1-p2: the smallest :func:`report_segment_sphere`.
+        """The 2020 measure for segment p1-p2: the smallest :func:`report_segment_sphere`.
 
         Spheres whose line is missed are skipped with ``miss="flag"`` (-1 when all are), as the
-        original's ``collision_check_v2.py`` did.
+        2020 ``collision_check_v2.py`` did.
 
         Parameters
         ----------
@@ -1194,8 +1178,9 @@ class Needle(Capsule):
         1.626
         """
         a, b = _points(p1, "p1"), _points(p2, "p2")
-        vals = report_segment_sphere(a[..., None, :], b[..., None, :], self.sphere_centers,
-                                     self.radius[..., None], miss=miss)
+        vals = report_segment_sphere(
+            a[..., None, :], b[..., None, :], self.sphere_centers, self.radius[..., None], miss=miss
+        )
         vals = np.where(vals < 0.0, np.inf, vals)
         best = vals.min(axis=-1)
         return _scalar(np.where(np.isinf(best), -1.0, best))
@@ -1223,8 +1208,9 @@ class Needle(Capsule):
         """
         a, b = _points(p1, "p1"), _points(p2, "p2")
         r = _nonneg(radius, "radius")
-        d = segment_sphere_distance(a[..., None, :], b[..., None, :], self.sphere_centers,
-                                    self.radius[..., None])
+        d = segment_sphere_distance(
+            a[..., None, :], b[..., None, :], self.sphere_centers, self.radius[..., None]
+        )
         return _scalar(np.min(d, axis=-1) - r)
 
 
@@ -1249,15 +1235,8 @@ class Plane(Obstacle):
     point: np.ndarray
     normal: np.ndarray
 
-    _kernel = staticmethod(_kernel_plane)
-
-    def __post_init__(self):
-        object.__setattr__(self, "point", _readonly(_points(self.point, "point")))
-        object.__setattr__(self, "normal", _readonly(_direction(self.normal, "normal")))
-        _batch_shape(self._params())
-
-    def _params(self):
-        return [("point", self.point, 1), ("normal", self.normal, 1)]
+    _kernel = staticmethod(_k_plane)
+    _fields = (("point", _points, 1), ("normal", _direction, 1))
 
 
 @dataclass(frozen=True, eq=False)
@@ -1281,15 +1260,12 @@ class Rectangle(Obstacle):
     half_u: np.ndarray
     half_v: np.ndarray
 
-    _kernel = staticmethod(_kernel_box)
+    _kernel = staticmethod(_k_box)
+    _fields = (("center", _points, 1), ("half_u", _points, None), ("half_v", _points, None))
 
-    def __post_init__(self):
-        c, R, half = _rect_frame(self.center, self.half_u, self.half_v)
-        object.__setattr__(self, "center", _readonly(c))
-        object.__setattr__(self, "half_u", _readonly(_points(self.half_u, "half_u")))
-        object.__setattr__(self, "half_v", _readonly(_points(self.half_v, "half_v")))
-        object.__setattr__(self, "_frame", (_readonly(R), _readonly(half)))
-        _batch_shape(self._params())
+    def _derive(self):
+        _, R, half = _rect_frame(self.center, self.half_u, self.half_v)
+        object.__setattr__(self, "_frame", (readonly(R), readonly(half)))
 
     @classmethod
     def from_bounds(cls, x, y, z: float = 0.0) -> Rectangle:
@@ -1340,34 +1316,25 @@ class Box(Obstacle):
     half_extents: np.ndarray
     rotation: np.ndarray | None = None
 
-    _kernel = staticmethod(_kernel_box)
-
-    def __post_init__(self):
-        c = _points(self.center, "center")
-        h = _points(self.half_extents, "half_extents")
-        if np.any(h <= 0.0):
-            raise ValueError(f"half_extents: expected values > 0 [m], got {h[h <= 0.0].ravel()[0]}")
-        R = np.eye(3) if self.rotation is None else check_rotations(self.rotation, "rotation")
-        object.__setattr__(self, "center", _readonly(c))
-        object.__setattr__(self, "half_extents", _readonly(h))
-        object.__setattr__(self, "rotation", _readonly(R))
-        _batch_shape(self._params())
+    _kernel = staticmethod(_k_box)
+    # table order is the kernel's argument order (centre, rotation, half extents)
+    _fields = (("center", _points, 1), ("rotation", _rotation, 2), ("half_extents", _positive, 1))
 
     @classmethod
     def from_bounds(cls, x, y, z) -> Box:
         """An axis-aligned box x in [x0, x1], y in [y0, y1], z in [z0, z1] [m]."""
         (x0, x1), (y0, y1), (z0, z1) = _bounds(x, "x"), _bounds(y, "y"), _bounds(z, "z")
-        return cls([(x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2],
-                   [(x1 - x0) / 2, (y1 - y0) / 2, (z1 - z0) / 2])
-
-    def _params(self):
-        return [("center", self.center, 1), ("rotation", self.rotation, 2),
-                ("half_extents", self.half_extents, 1)]
+        return cls(
+            [(x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2],
+            [(x1 - x0) / 2, (y1 - y0) / 2, (z1 - z0) / 2],
+        )
 
 
 REPORT_TABLE = Rectangle.from_bounds((-0.8, -0.25), (-0.75, 0.75), 0.0)
-"""The original's patient table: z = 0, x in [-0.8, -0.25], y in [-0.75, 0.75] m (inventory §9,
-``CheckPlaneCollision`` corners (-800, -750, 0) ... (-250, 750, 0) mm)."""
+"""The 2020 patient table: z = 0, x in [-0.8, -0.25], y in [-0.75, 0.75] m (the 2020
+``CheckPlaneCollision`` corners (-800, -750, 0) ... (-250, 750, 0) mm; the same sheet as
+:data:`labkit.scenarios.TABLE`). A thin sheet: use :class:`Plane` or :class:`Box` for a solid
+patient."""
 
 
 # ------------------------------------------------------------------------------------------------
@@ -1377,7 +1344,7 @@ REPORT_TABLE = Rectangle.from_bounds((-0.8, -0.25), (-0.75, 0.75), 0.0)
 
 @dataclass(frozen=True, eq=False)
 class LinkCapsules:
-    """The arm's capsules for a batch of configurations (module docstring, "Robot capsule model").
+    """The arm's capsules for a batch of configurations (:func:`link_capsules` lists them).
 
     Attributes
     ----------
@@ -1397,8 +1364,10 @@ class LinkCapsules:
 
 def _tool_radius(tool_radius, tcp, m: RobotModel) -> float | None:
     if tool_radius is not None and tcp is None:
-        raise ValueError("tool_radius: given without tcp; the tool capsule runs from the flange "
-                         "to the TCP, so pass tcp as well")
+        raise ValueError(
+            "tool_radius: given without tcp; the tool capsule runs from the flange "
+            "to the TCP, so pass tcp as well"
+        )
     if tcp is None:
         return None
     if tool_radius is None:
@@ -1413,8 +1382,17 @@ def _joint_points(q2: np.ndarray, m: RobotModel, Ttcp) -> np.ndarray:
     z0, z1 = F[:, 0, :3, 2], F[:, 1, :3, 2]
     so, eo = m.shoulder_offset, m.elbow_offset
     r0 = min(m.radii["shoulder"], float(m.d[0]))
-    pts = [o[:, 0] + r0 * z0, o[:, 1], o[:, 1] + so * z1, o[:, 2] + so * z1, o[:, 2] + eo * z1,
-           o[:, 3] + eo * z1, o[:, 4], o[:, 5], o[:, 6]]
+    pts = [
+        o[:, 0] + r0 * z0,
+        o[:, 1],
+        o[:, 1] + so * z1,
+        o[:, 2] + so * z1,
+        o[:, 2] + eo * z1,
+        o[:, 3] + eo * z1,
+        o[:, 4],
+        o[:, 5],
+        o[:, 6],
+    ]
     if Ttcp is not None:
         pts.append(o[:, 6] + F[:, 6, :3, :3] @ Ttcp[:3, 3])
     return np.ascontiguousarray(np.stack(pts, axis=0).transpose(2, 1, 0))
@@ -1422,8 +1400,16 @@ def _joint_points(q2: np.ndarray, m: RobotModel, Ttcp) -> np.ndarray:
 
 def _link_radii(m: RobotModel, tool: float | None) -> np.ndarray:
     r = m.radii
-    out = [r["shoulder"], r["shoulder"], r["upper_arm"], r["elbow"], r["forearm"],
-           r["wrist"], r["wrist"], r["wrist"]]
+    out = [
+        r["shoulder"],
+        r["shoulder"],
+        r["upper_arm"],
+        r["elbow"],
+        r["forearm"],
+        r["wrist"],
+        r["wrist"],
+        r["wrist"],
+    ]
     if tool is not None:
         out.append(tool)
     return np.array(out, dtype=np.float64)
@@ -1437,7 +1423,7 @@ def _check_tcp(tcp):
 
 
 def link_capsules(q, model: RobotModel | str = UR5E, *, tcp=None, tool_radius=None) -> LinkCapsules:
-    """Capsules covering the arm at joint angles ``q`` (see the module docstring's table).
+    r"""Capsules covering the arm at joint angles ``q`` (the table under Notes).
 
     Parameters
     ----------
@@ -1453,6 +1439,31 @@ def link_capsules(q, model: RobotModel | str = UR5E, *, tcp=None, tool_radius=No
     Returns
     -------
     LinkCapsules
+
+    Notes
+    -----
+    Built from :func:`labkit.kinematics.joint_frames` (DH origins :math:`o_i`, joint-2 axis
+    :math:`z_1`; ``so``/``eo`` are the model's ``shoulder_offset``/``elbow_offset``, the sideways
+    offsets of the upper-arm and forearm tubes along the joint axes). Radii are the model's
+    ``radii``; the tool capsule's is ``tool_radius``.
+
+    =========  =======================================  ============  ==============================
+    capsule    segment                                  radius        covers
+    =========  =======================================  ============  ==============================
+    base       :math:`o_0 + r z_0 \to o_1`              shoulder      base and joint-1 housing
+    shoulder   :math:`o_1 \to o_1 + so\,z_1`            shoulder      joint-2 housing
+    upper_arm  :math:`o_1 + so\,z_1 \to o_2 + so\,z_1`  upper_arm     upper-arm tube
+    elbow      :math:`o_2 + so\,z_1 \to o_2 + eo\,z_1`  elbow         joint-3 housing
+    forearm    :math:`o_2 + eo\,z_1 \to o_3 + eo\,z_1`  forearm       forearm tube
+    wrist_1    :math:`o_3 + eo\,z_1 \to o_4`            wrist         joint-4 housing (along z1)
+    wrist_2    :math:`o_4 \to o_5`                      wrist         joint-5 housing (along z4)
+    wrist_3    :math:`o_5 \to o_6`                      wrist         joint-6 housing to the flange
+    tool       :math:`o_6 \to p_{tcp}`                  tool_radius   tool, only when ``tcp`` given
+    =========  =======================================  ============  ==============================
+
+    The base capsule starts one radius above the mounting face, so it touches the plane z = 0
+    without crossing it: pass ``allow=[("base", k)]`` to :func:`clearance` when obstacle ``k``
+    is the surface the robot stands on.
 
     Examples
     --------
@@ -1471,7 +1482,7 @@ def link_capsules(q, model: RobotModel | str = UR5E, *, tcp=None, tool_radius=No
     shape = qa.shape[:-1] + (L, 3)
     p1 = J[:, :, :-1].transpose(1, 2, 0).reshape(shape)
     p2 = J[:, :, 1:].transpose(1, 2, 0).reshape(shape)
-    radius = _readonly(_link_radii(m, tool))
+    radius = readonly(_link_radii(m, tool))
     return LinkCapsules(p1=p1, p2=p2, radius=radius, names=LINK_NAMES[:L])
 
 
@@ -1486,8 +1497,10 @@ def self_collision_pairs(n_links: int = 8) -> tuple[tuple[int, int], ...]:
     Returns
     -------
     pairs : tuple of (i, j)
-        Indices into :data:`LINK_NAMES` with ``j - i >= 3``. Neighbours always overlap in the
-        model and pairs two apart have a clearance fixed by the design (module docstring).
+        Indices into :data:`LINK_NAMES` with ``j - i >= 3``. Neighbours share a joint, so their
+        capsules always overlap; pairs two apart are separated by a joint housing perpendicular
+        to both, so their clearance is a constant of the design (0.0097 m for the UR5e's
+        wrist_1-wrist_3, more for the others) and checking them would add nothing.
 
     Examples
     --------
@@ -1570,15 +1583,19 @@ def _check_obstacles(obstacles) -> list[Obstacle]:
     try:
         obs = list(obstacles)
     except TypeError:
-        raise TypeError(f"obstacles: expected a sequence of Obstacle, got "
-                        f"{type(obstacles).__name__}") from None
+        raise TypeError(
+            f"obstacles: expected a sequence of Obstacle, got {type(obstacles).__name__}"
+        ) from None
     for k, o in enumerate(obs):
         if not isinstance(o, Obstacle):
-            raise TypeError(f"obstacles[{k}]: expected an Obstacle (Sphere, Capsule, Needle, "
-                            f"Plane, Rectangle, Box), got {type(o).__name__}")
+            raise TypeError(
+                f"obstacles[{k}]: expected an Obstacle (Sphere, Capsule, Needle, "
+                f"Plane, Rectangle, Box), got {type(o).__name__}"
+            )
         if o.batch_shape != ():
-            raise ValueError(f"obstacles[{k}]: expected a single obstacle, got a batch of shape "
-                             f"{o.batch_shape}")
+            raise ValueError(
+                f"obstacles[{k}]: expected a single obstacle, got a batch of shape {o.batch_shape}"
+            )
     return obs
 
 
@@ -1601,8 +1618,7 @@ def _check_allow(allow, names, n_obs) -> np.ndarray:
         if isinstance(k, bool) or not isinstance(k, int | np.integer) or not 0 <= k < n_obs:
             raise ValueError(f"allow: expected an obstacle index in [0, {n_obs}), got {k!r}")
         mask[i, int(k)] = True
-    mask.setflags(write=False)
-    return mask
+    return freeze(mask)
 
 
 def _flat_param(arr: np.ndarray, core: int, lead: tuple[int, ...]) -> np.ndarray:
@@ -1635,20 +1651,26 @@ def _clearance_chunk(q2, m, Ttcp, radii, obs, allowed, pairs, mg):
         full = (3, N, L, len(idx))
         a0 = np.broadcast_to(A[..., None], full).reshape(3, -1)
         u = np.broadcast_to(U[..., None], full).reshape(3, -1)
-        flat = [_flat_param(np.stack([p[j][1] for p in params]), params[0][j][2], (N, L))
-                for j in range(len(params[0]))]
+        flat = [
+            _flat_param(np.stack([p[j][1] for p in params]), params[0][j][2], (N, L))
+            for j in range(len(params[0]))
+        ]
         r = np.broadcast_to(radii[None, :, None], (N, L, len(idx))).ravel()
         jobs.append((idx, kernel, [a0, u, *flat], r))
     P = len(pairs)
     if pairs:
         Ia = np.array([i for i, _ in pairs])
         Jn = np.array([j for _, j in pairs])
-        self_in = [A[:, :, Ia].reshape(3, -1), U[:, :, Ia].reshape(3, -1),
-                   A[:, :, Jn].reshape(3, -1), B[:, :, Jn].reshape(3, -1),
-                   np.broadcast_to(radii[Jn], (N, P)).ravel()]
-        jobs.append((None, _kernel_capsule, self_in, np.broadcast_to(radii[Ia], (N, P)).ravel()))
+        self_in = [
+            A[:, :, Ia].reshape(3, -1),
+            U[:, :, Ia].reshape(3, -1),
+            A[:, :, Jn].reshape(3, -1),
+            B[:, :, Jn].reshape(3, -1),
+            np.broadcast_to(radii[Jn], (N, P)).ravel(),
+        ]
+        jobs.append((None, _k_capsule, self_in, np.broadcast_to(radii[Ia], (N, P)).ravel()))
     results: list = [None] * len(jobs)
-    cap = [n for n, j in enumerate(jobs) if j[1] is _kernel_capsule]
+    cap = [n for n, j in enumerate(jobs) if j[1] is _k_capsule]
     if cap:
         merged = [np.concatenate([jobs[n][2][i] for n in cap], axis=-1) for i in range(5)]
         out = _k_capsule(*merged)[:5]
@@ -1706,8 +1728,17 @@ def _clearance_chunk(q2, m, Ttcp, radii, obs, allowed, pairs, mg):
     return dist, self_d, min_d, c_link, c_obs, c_pts, min_self, best, s_pts, collision
 
 
-def clearance(q, obstacles, model: RobotModel | str = UR5E, *, tcp=None, tool_radius=None,
-              margin: float = 0.0, self_collision: bool = True, allow=()) -> Clearance:
+def clearance(
+    q,
+    obstacles,
+    model: RobotModel | str = UR5E,
+    *,
+    tcp=None,
+    tool_radius=None,
+    margin: float = 0.0,
+    self_collision: bool = True,
+    allow=(),
+) -> Clearance:
     r"""Clearance of the arm's capsules to obstacles and to itself, for whole trajectories at once.
 
     Parameters
@@ -1772,10 +1803,13 @@ def clearance(q, obstacles, model: RobotModel | str = UR5E, *, tcp=None, tool_ra
     allowed = _check_allow(allow, names, K)
     pairs = self_collision_pairs(L) if self_collision else ()
     # fixed-size chunks of configurations keep the temporaries cache-sized and bounded
-    parts = [_clearance_chunk(q2[lo:lo + _CHUNK_CONFIGS], m, Ttcp, radii, obs, allowed, pairs, mg)
-             for lo in range(0, max(q2.shape[0], 1), _CHUNK_CONFIGS)]
+    parts = [
+        _clearance_chunk(q2[lo : lo + _CHUNK_CONFIGS], m, Ttcp, radii, obs, allowed, pairs, mg)
+        for lo in range(0, max(q2.shape[0], 1), _CHUNK_CONFIGS)
+    ]
     (dist, self_d, min_d, c_link, c_obs, c_pts, min_self, best, s_pts, collision) = (
-        np.concatenate(x) for x in zip(*parts, strict=True))
+        np.concatenate(x) for x in zip(*parts, strict=True)
+    )
 
     return Clearance(
         distances=dist.reshape(batch + (L, K)),

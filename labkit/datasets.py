@@ -5,7 +5,10 @@ Every file in ``data/`` comes from one call listed in :data:`DATA_FILES` and is 
     python -m labkit.datasets --write data/
 
 Its sidecar says ``"simulated": true`` and carries the generator call, the seed, the noise model
-and the ground truth.
+and the ground truth. The numbers are written at the fixed precision of :mod:`labkit.io` (pendant
+files as the pendant shows them, RTDE files to 1e-9 m and rad; the sidecar's ``resolution`` gives
+each column's step), so the call writes the same files on any machine up to a value on a rounding
+edge, one step apart: compare regenerated files numerically, within one step.
 
 Simulated robot and tool
 ------------------------
@@ -103,17 +106,30 @@ TRUE_TCP = _ro([-0.00152, 0.14978, 0.11279, 0.0, 0.0, np.pi])
 TRUE_POINT = _ro([-0.36, -0.16, 0.18])
 #: ``T_base_plane`` of the simulated table plane as pose6 [m, rad]: z pointing down into the table,
 #: tilted 0.5° and turned 10° about the vertical (chosen).
-TRUE_PLANE = _ro(pose6_from_transform(np.block([
-    [matrix_from_rotvec([np.deg2rad(0.5) * 0.6, np.deg2rad(0.5) * 0.8, 0.0])
-     @ rot_z(np.deg2rad(10.0)) @ rot_x(np.pi), np.array([[-0.50], [-0.05], [0.03]])],
-    [np.zeros((1, 3)), np.ones((1, 1))]])))
+TRUE_PLANE = _ro(
+    pose6_from_transform(
+        np.block(
+            [
+                [
+                    matrix_from_rotvec([np.deg2rad(0.5) * 0.6, np.deg2rad(0.5) * 0.8, 0.0])
+                    @ rot_z(np.deg2rad(10.0))
+                    @ rot_x(np.pi),
+                    np.array([[-0.50], [-0.05], [0.03]]),
+                ],
+                [np.zeros((1, 3)), np.ones((1, 1))],
+            ]
+        )
+    )
+)
 #: Simulated payload: mass [kg], CoG in the flange frame [m], force bias [N], torque bias [N·m].
-TRUE_PAYLOAD = types.MappingProxyType({
-    "mass_kg": 1.2,
-    "cog_m": (0.0, 0.03, 0.06),
-    "force_bias_N": (1.5, -0.8, 2.0),
-    "torque_bias_Nm": (0.05, -0.03, 0.02),
-})
+TRUE_PAYLOAD = types.MappingProxyType(
+    {
+        "mass_kg": 1.2,
+        "cog_m": (0.0, 0.03, 0.06),
+        "force_bias_N": (1.5, -0.8, 2.0),
+        "torque_bias_Nm": (0.05, -0.03, 0.02),
+    }
+)
 
 #: UR5e pose repeatability [mm] (UR5e technical specifications, ISO 9283: ±0.03 mm).
 REPEATABILITY_MM = 0.03
@@ -166,8 +182,9 @@ class Session:
     @property
     def tcp_poses(self) -> np.ndarray:
         """What the pendant shows: ``flange_poses`` with ``tcp_in_use`` applied, shape (N, 6)."""
-        return pose6_from_transform(transform_from_pose6(self.flange_poses)
-                                    @ transform_from_pose6(self.tcp_in_use))
+        return pose6_from_transform(
+            transform_from_pose6(self.flange_poses) @ transform_from_pose6(self.tcp_in_use)
+        )
 
 
 def _seed_of(rng):
@@ -256,11 +273,18 @@ def simulate_tcp_session(
         wrenches=None,
         wrench_frame=None,
         labels=None,
-        truth=types.MappingProxyType({"tcp_m": tuple(float(v) for v in t),
-                                      "point_m": tuple(float(v) for v in p)}),
+        truth=types.MappingProxyType(
+            {"tcp_m": tuple(float(v) for v in t), "point_m": tuple(float(v) for v in p)}
+        ),
         noise=types.MappingProxyType({"position_sigma_mm_per_axis": float(noise_mm)}),
-        call=_call("simulate_tcp_session", n_poses=n, tilt_deg=tilt_deg, spin_deg=spin_deg,
-                   noise_mm=noise_mm, rng=seed),
+        call=_call(
+            "simulate_tcp_session",
+            n_poses=n,
+            tilt_deg=tilt_deg,
+            spin_deg=spin_deg,
+            noise_mm=noise_mm,
+            rng=seed,
+        ),
         seed=seed,
     )
 
@@ -320,8 +344,11 @@ def simulate_plane_session(
     pts = Tp[:3, 3] + uv[:, :1] * Tp[:3, 0] + uv[:, 1:] * Tp[:3, 1]
     m = len(pts)
     # touching: TCP rotation zero in use, so the flange is the plane frame turned and tilted a bit
-    R = Tp[:3, :3] @ rot_z(gen.uniform(-np.pi, np.pi, m)) @ matrix_from_rotvec(
-        gen.normal(0.0, np.deg2rad(3.0), (m, 3)))
+    R = (
+        Tp[:3, :3]
+        @ rot_z(gen.uniform(-np.pi, np.pi, m))
+        @ matrix_from_rotvec(gen.normal(0.0, np.deg2rad(3.0), (m, 3)))
+    )
     T = np.tile(np.eye(4), (m + 1, 1, 1))
     T[:m, :3, :3] = R
     T[:m, :3, 3] = pts - R @ Tt[:3, 3]
@@ -339,21 +366,35 @@ def simulate_plane_session(
         wrenches=None,
         wrench_frame=None,
         labels=labels,
-        truth=types.MappingProxyType({
-            "T_base_plane_pose6": tuple(float(v) for v in np.round(np.asarray(plane), 12)),
-            "tcp_pose6": tuple(float(v) for v in np.round(np.asarray(tcp), 12)),
-            "points_m": [tuple(float(v) for v in np.round(p, 12)) for p in pts],
-        }),
-        noise=types.MappingProxyType({"position_sigma_mm_per_axis": float(noise_mm),
-                                      "alignment_sigma_deg_per_axis": float(align_deg)}),
-        call=_call("simulate_plane_session", size_m=size_m, angle_deg=angle_deg, n_extra=n_extra,
-                   noise_mm=noise_mm, align_deg=align_deg, rng=seed),
+        truth=types.MappingProxyType(
+            {
+                "T_base_plane_pose6": tuple(float(v) for v in np.round(np.asarray(plane), 12)),
+                "tcp_pose6": tuple(float(v) for v in np.round(np.asarray(tcp), 12)),
+                "points_m": [tuple(float(v) for v in np.round(p, 12)) for p in pts],
+            }
+        ),
+        noise=types.MappingProxyType(
+            {
+                "position_sigma_mm_per_axis": float(noise_mm),
+                "alignment_sigma_deg_per_axis": float(align_deg),
+            }
+        ),
+        call=_call(
+            "simulate_plane_session",
+            size_m=size_m,
+            angle_deg=angle_deg,
+            n_extra=n_extra,
+            noise_mm=noise_mm,
+            align_deg=align_deg,
+            rng=seed,
+        ),
         seed=seed,
     )
 
 
-def gravity_wrench(R_base_flange, *, mass, cog, force_bias=(0, 0, 0), torque_bias=(0, 0, 0),
-                   gravity: float = 9.82) -> np.ndarray:
+def gravity_wrench(
+    R_base_flange, *, mass, cog, force_bias=(0, 0, 0), torque_bias=(0, 0, 0), gravity: float = 9.82
+) -> np.ndarray:
     r"""Noise-free wrench a static payload puts on a flange sensor, in the flange frame.
 
     Parameters
@@ -381,8 +422,9 @@ def gravity_wrench(R_base_flange, *, mass, cog, force_bias=(0, 0, 0), torque_bia
     R = np.asarray(R_base_flange, dtype=np.float64)
     F = np.swapaxes(R, -1, -2) @ np.array([0.0, 0.0, -float(mass) * gravity])
     c = np.asarray(cog, dtype=np.float64)
-    return np.concatenate([F + np.asarray(force_bias, float),
-                           np.cross(c, F) + np.asarray(torque_bias, float)], -1)
+    return np.concatenate(
+        [F + np.asarray(force_bias, float), np.cross(c, F) + np.asarray(torque_bias, float)], -1
+    )
 
 
 def simulate_payload_session(
@@ -441,14 +483,17 @@ def simulate_payload_session(
     R = _tilted(az, tilt, spin, _home_rotation())
     T = np.tile(np.eye(4), (n, 1, 1))
     T[:, :3, :3] = R
-    T[:, :3, 3] = check_points(position, "position") + gen.normal(0.0, REPEATABILITY_MM / 1000,
-                                                                   (n, 3))
-    w = gravity_wrench(R, mass=mass, cog=cog, force_bias=force_bias, torque_bias=torque_bias,
-                       gravity=gravity)
+    T[:, :3, 3] = check_points(position, "position") + gen.normal(
+        0.0, REPEATABILITY_MM / 1000, (n, 3)
+    )
+    w = gravity_wrench(
+        R, mass=mass, cog=cog, force_bias=force_bias, torque_bias=torque_bias, gravity=gravity
+    )
     w = w + gen.normal(0.0, 1.0, (n, 6)) * np.repeat([force_noise_N, torque_noise_Nm], 3)
     if wrench_frame == "base":
-        w = np.concatenate([np.einsum("nij,nj->ni", R, w[:, :3]),
-                            np.einsum("nij,nj->ni", R, w[:, 3:])], -1)
+        w = np.concatenate(
+            [np.einsum("nij,nj->ni", R, w[:, :3]), np.einsum("nij,nj->ni", R, w[:, 3:])], -1
+        )
     return Session(
         procedure="payload",
         flange_poses=_ro(pose6_from_transform(T)),
@@ -457,23 +502,44 @@ def simulate_payload_session(
         wrenches=_ro(w),
         wrench_frame=wrench_frame,
         labels=None,
-        truth=types.MappingProxyType({
-            "mass_kg": float(mass), "cog_m": tuple(float(v) for v in cog),
-            "force_bias_N": tuple(float(v) for v in force_bias),
-            "torque_bias_Nm": tuple(float(v) for v in torque_bias),
-            "gravity_m_s2": float(gravity)}),
-        noise=types.MappingProxyType({"force_sigma_N_per_axis": float(force_noise_N),
-                                      "torque_sigma_Nm_per_axis": float(torque_noise_Nm),
-                                      "position_sigma_mm_per_axis": REPEATABILITY_MM}),
-        call=_call("simulate_payload_session", n_poses=n, tilt_deg=tilt_deg, spin_deg=spin_deg,
-                   force_noise_N=force_noise_N, torque_noise_Nm=torque_noise_Nm,
-                   wrench_frame=wrench_frame, rng=seed),
+        truth=types.MappingProxyType(
+            {
+                "mass_kg": float(mass),
+                "cog_m": tuple(float(v) for v in cog),
+                "force_bias_N": tuple(float(v) for v in force_bias),
+                "torque_bias_Nm": tuple(float(v) for v in torque_bias),
+                "gravity_m_s2": float(gravity),
+            }
+        ),
+        noise=types.MappingProxyType(
+            {
+                "force_sigma_N_per_axis": float(force_noise_N),
+                "torque_sigma_Nm_per_axis": float(torque_noise_Nm),
+                "position_sigma_mm_per_axis": REPEATABILITY_MM,
+            }
+        ),
+        call=_call(
+            "simulate_payload_session",
+            n_poses=n,
+            tilt_deg=tilt_deg,
+            spin_deg=spin_deg,
+            force_noise_N=force_noise_N,
+            torque_noise_Nm=torque_noise_Nm,
+            wrench_frame=wrench_frame,
+            rng=seed,
+        ),
         seed=seed,
     )
 
 
-def rtde_stream(session: Session, *, frequency: float = 10.0, dwell_s: float = 1.0,
-                joint_speed: float = 1.0472, rng=None) -> pd.DataFrame:
+def rtde_stream(
+    session: Session,
+    *,
+    frequency: float = 10.0,
+    dwell_s: float = 1.0,
+    joint_speed: float = 1.0472,
+    rng=None,
+) -> pd.DataFrame:
     r"""The session as an RTDE recorder would have logged it: still dwells joined by moves.
 
     The arm stands at each pose for ``dwell_s`` and moves between poses in straight joint-space
@@ -492,7 +558,8 @@ def rtde_stream(session: Session, *, frequency: float = 10.0, dwell_s: float = 1
         Time at each pose [s].
     joint_speed : float, optional
         Fastest joint's speed during moves [rad/s] (default 1.0472 rad/s, the UR controller's
-        default joint speed, shared/refdata/README.md).
+        default joint speed, ``v_joint_default`` in
+        ``data/real/ur5e_weijieyong/urcontrol.conf.UR5``).
     rng : int or numpy.random.Generator, optional
 
     Returns
@@ -517,20 +584,30 @@ def rtde_stream(session: Session, *, frequency: float = 10.0, dwell_s: float = 1
     tcp_pose = pose6_from_transform(T @ transform_from_pose6(session.tcp_in_use))
     if session.procedure == "payload":
         tr = session.truth
-        w = gravity_wrench(T[:, :3, :3], mass=tr["mass_kg"], cog=tr["cog_m"],
-                           force_bias=tr["force_bias_N"], torque_bias=tr["torque_bias_Nm"],
-                           gravity=tr["gravity_m_s2"])
+        w = gravity_wrench(
+            T[:, :3, :3],
+            mass=tr["mass_kg"],
+            cog=tr["cog_m"],
+            force_bias=tr["force_bias_N"],
+            torque_bias=tr["torque_bias_Nm"],
+            gravity=tr["gravity_m_s2"],
+        )
         sig = [session.noise["force_sigma_N_per_axis"], session.noise["torque_sigma_Nm_per_axis"]]
     else:
         w = np.zeros((len(Q), 6))
         sig = [FT_FORCE_PRECISION_N, FT_TORQUE_PRECISION_NM]
     w = w + gen.normal(0.0, 1.0, w.shape) * np.repeat(sig, 3)
     R = T[:, :3, :3]
-    w = np.concatenate([np.einsum("nij,nj->ni", R, w[:, :3]),
-                        np.einsum("nij,nj->ni", R, w[:, 3:])], -1)
+    w = np.concatenate(
+        [np.einsum("nij,nj->ni", R, w[:, :3]), np.einsum("nij,nj->ni", R, w[:, 3:])], -1
+    )
     t = np.arange(len(Q)) / f
-    cols = [lkio.RTDE_TIME_COLUMN, *lkio.RTDE_Q_COLUMNS, *lkio.RTDE_POSE_COLUMNS,
-            *lkio.RTDE_FORCE_COLUMNS]
+    cols = [
+        lkio.RTDE_TIME_COLUMN,
+        *lkio.RTDE_Q_COLUMNS,
+        *lkio.RTDE_POSE_COLUMNS,
+        *lkio.RTDE_FORCE_COLUMNS,
+    ]
     return pd.DataFrame(np.concatenate([t[:, None], Q, tcp_pose, w], 1), columns=cols)
 
 
@@ -540,33 +617,72 @@ def rtde_stream(session: Session, *, frequency: float = 10.0, dwell_s: float = 1
 
 #: (file, format, generator, kwargs, rtde kwargs or None, description) of every file in data/.
 DATA_FILES = (
-    ("tcp_good.csv", "pendant", "simulate_tcp_session",
-     {"n_poses": 4, "tilt_deg": 35.0, "spin_deg": 60.0, "rng": 4101}, None,
-     "four-point TCP position session, tilts 25-35° at spread azimuths (good)"),
-    ("tcp_poor.csv", "pendant", "simulate_tcp_session",
-     {"n_poses": 4, "tilt_deg": 5.0, "spin_deg": 10.0, "rng": 4102}, None,
-     "four-point TCP position session with tilts of only 3.5-5° (poor orientation diversity)"),
-    ("tcp_good_rtde.csv", "rtde", "simulate_tcp_session",
-     {"n_poses": 8, "tilt_deg": 40.0, "spin_deg": 90.0, "rng": 4103},
-     {"frequency": 10.0, "dwell_s": 1.0, "rng": 4113},
-     "eight-pose TCP position session logged by the RTDE recorder (good)"),
-    ("plane_good.csv", "pendant", "simulate_plane_session",
-     {"size_m": 0.25, "angle_deg": 80.0, "n_extra": 2, "rng": 4201}, None,
-     "plane feature from points 250 mm apart at 80°, two extra points, orientation step (good)"),
-    ("plane_poor.csv", "pendant", "simulate_plane_session",
-     {"size_m": 0.02, "angle_deg": 8.0, "n_extra": 0, "rng": 4202}, None,
-     "plane feature from points 20 mm apart and 8° from collinear, orientation step (poor)"),
-    ("payload_good.csv", "pendant", "simulate_payload_session",
-     {"n_poses": 8, "tilt_deg": 110.0, "wrench_frame": "flange", "rng": 4301}, None,
-     "eight static poses with tilts up to 110°, wrench in the sensor (flange) frame (good)"),
-    ("payload_good_rtde.csv", "rtde", "simulate_payload_session",
-     {"n_poses": 8, "tilt_deg": 110.0, "wrench_frame": "base", "rng": 4302},
-     {"frequency": 10.0, "dwell_s": 1.0, "rng": 4312},
-     "eight static poses logged by the RTDE recorder, actual_TCP_force in base orientation (good)"),
-    ("payload_poor_rtde.csv", "rtde", "simulate_payload_session",
-     {"n_poses": 4, "tilt_deg": 25.0, "wrench_frame": "base", "rng": 4303},
-     {"frequency": 10.0, "dwell_s": 1.0, "rng": 4313},
-     "four poses passing the π/(2n) rule only by turning about the tool axis; tilts <= 25° (poor)"),
+    (
+        "tcp_good.csv",
+        "pendant",
+        "simulate_tcp_session",
+        {"n_poses": 4, "tilt_deg": 35.0, "spin_deg": 60.0, "rng": 4101},
+        None,
+        "four-point TCP position session, tilts 25-35° at spread azimuths (good)",
+    ),
+    (
+        "tcp_poor.csv",
+        "pendant",
+        "simulate_tcp_session",
+        {"n_poses": 4, "tilt_deg": 5.0, "spin_deg": 10.0, "rng": 4102},
+        None,
+        "four-point TCP position session with tilts of only 3.5-5° (poor orientation diversity)",
+    ),
+    (
+        "tcp_good_rtde.csv",
+        "rtde",
+        "simulate_tcp_session",
+        {"n_poses": 8, "tilt_deg": 40.0, "spin_deg": 90.0, "rng": 4103},
+        {"frequency": 10.0, "dwell_s": 1.0, "rng": 4113},
+        "eight-pose TCP position session logged by the RTDE recorder (good)",
+    ),
+    (
+        "plane_good.csv",
+        "pendant",
+        "simulate_plane_session",
+        {"size_m": 0.25, "angle_deg": 80.0, "n_extra": 2, "rng": 4201},
+        None,
+        "plane feature from points 250 mm apart at 80°, two extra points, orientation step (good)",
+    ),
+    (
+        "plane_poor.csv",
+        "pendant",
+        "simulate_plane_session",
+        {"size_m": 0.02, "angle_deg": 8.0, "n_extra": 0, "rng": 4202},
+        None,
+        "plane feature from points 20 mm apart and 8° from collinear, orientation step (poor)",
+    ),
+    (
+        "payload_good.csv",
+        "pendant",
+        "simulate_payload_session",
+        {"n_poses": 8, "tilt_deg": 110.0, "wrench_frame": "flange", "rng": 4301},
+        None,
+        "eight static poses with tilts up to 110°, wrench in the sensor (flange) frame (good)",
+    ),
+    (
+        "payload_good_rtde.csv",
+        "rtde",
+        "simulate_payload_session",
+        {"n_poses": 8, "tilt_deg": 110.0, "wrench_frame": "base", "rng": 4302},
+        {"frequency": 10.0, "dwell_s": 1.0, "rng": 4312},
+        "eight static poses logged by the RTDE recorder, actual_TCP_force in base orientation "
+        "(good)",
+    ),
+    (
+        "payload_poor_rtde.csv",
+        "rtde",
+        "simulate_payload_session",
+        {"n_poses": 4, "tilt_deg": 25.0, "wrench_frame": "base", "rng": 4303},
+        {"frequency": 10.0, "dwell_s": 1.0, "rng": 4313},
+        "four poses passing the π/(2n) rule only by turning about the tool axis; "
+        "tilts <= 25° (poor)",
+    ),
 )
 
 _GENERATORS = {
@@ -597,38 +713,69 @@ def _units(columns) -> dict:
     return out
 
 
+def _resolution(columns, kind: str) -> dict:
+    """Step each numeric column is written to (labkit.io's stated precision), in its unit."""
+    skip = {"point", "kind", "cycle"}
+    return {c: lkio.written_resolution(c, kind) for c in columns if c not in skip}
+
+
+def _res(column: str, kind: str = "pendant") -> str:
+    return f"{lkio.written_resolution(column, kind):g}"
+
+
 def _meta(name, fmt, session: Session, columns, call: str, description: str, seeds) -> dict:
     if session.procedure == "payload":
-        wrench = ("base (actual_TCP_force: at the flange, base orientation)" if fmt == "rtde"
-                  else session.wrench_frame)
-        frames = {"pose": "base -> flange (TCP offset zero)",
-                  "wrench": "base" if fmt == "rtde" else session.wrench_frame,
-                  "wrench_note": wrench}
+        wrench = (
+            "base (actual_TCP_force: at the flange, base orientation)"
+            if fmt == "rtde"
+            else session.wrench_frame
+        )
+        frames = {
+            "pose": "base -> flange (TCP offset zero)",
+            "wrench": "base" if fmt == "rtde" else session.wrench_frame,
+            "wrench_note": wrench,
+        }
     elif session.procedure == "plane":
         frames = {"pose": "base -> tcp_in_use (the calibrated TCP position, zero rotation)"}
     else:
         frames = {"pose": "base -> flange (TCP offset zero)"}
-    how = ("RTDE recorder CSV (record.py, space-separated), payload 0 kg and TCP offset zero set "
-           "while recording" if fmt == "rtde" else
-           "pendant readout in pendant units: position mm, rotation vector rad, joints deg"
-           + (", force/torque N and N·m" if session.procedure == "payload" else ""))
+    how = (
+        "RTDE recorder CSV (record.py, space-separated), payload 0 kg and TCP offset zero set "
+        "while recording"
+        if fmt == "rtde"
+        else f"pendant readout as the pendant shows it: position {_res('x_mm')} mm, rotation "
+        f"vector {_res('rx_rad')} rad, joints {_res('q1_deg')}°"
+        + (
+            f", force/torque {_res('fx_N')} N and {_res('tx_Nm')} N·m"
+            if session.procedure == "payload"
+            else ""
+        )
+    )
     return {
         "labkit_sidecar": lkio.SIDECAR_VERSION,
         "file": name,
         "procedure": session.procedure,
         "format": fmt,
         "robot": "ur5e",
-        "date": "none: simulated (deterministic, regenerated identically by the generator call)",
+        "date": (
+            "none: simulated (deterministic: the generator call writes it again, equal to "
+            "within the written resolution on any machine)"
+        ),
         "recorded_how": "simulated: " + how,
         "description": description,
         "frames": frames,
         "units": _units(columns),
+        "resolution": _resolution(columns, fmt),
         "tcp_in_use": [float(v) for v in np.round(session.tcp_in_use, 12)],
         "payload_in_use": {"mass_kg": 0.0, "cog_m": [0.0, 0.0, 0.0]},
         "gravity_m_s2": 9.82,
         "simulated": True,
-        "generator": {"call": call, "regenerate": _REGENERATE, "seed": seeds,
-                      "noise_model": dict(session.noise)},
+        "generator": {
+            "call": call,
+            "regenerate": _REGENERATE,
+            "seed": seeds,
+            "noise_model": dict(session.noise),
+        },
         "ground_truth": dict(session.truth),
     }
 
@@ -653,25 +800,36 @@ def write_calibration_datasets(directory=DATA_DIR) -> list[Path]:
         session = _GENERATORS[gen](**kwargs)
         path = directory / name
         if fmt == "pendant":
-            table = lkio.pendant_frame(session.tcp_poses, q=session.q,
-                                       wrenches=session.wrenches, labels=session.labels)
-            meta = _meta(name, fmt, session, table.columns, session.call, description,
-                         kwargs["rng"])
+            table = lkio.pendant_frame(
+                session.tcp_poses, q=session.q, wrenches=session.wrenches, labels=session.labels
+            )
+            meta = _meta(
+                name, fmt, session, table.columns, session.call, description, kwargs["rng"]
+            )
             written.append(lkio.write_pendant_csv(path, table, meta))
         else:
             stream = rtde_stream(session, **rtde_kwargs)
             call = _call("rtde_stream", session=None, **rtde_kwargs).replace(
-                "session=None", session.call)
-            meta = _meta(name, fmt, session, stream.columns, call, description,
-                         [kwargs["rng"], rtde_kwargs["rng"]])
+                "session=None", session.call
+            )
+            meta = _meta(
+                name,
+                fmt,
+                session,
+                stream.columns,
+                call,
+                description,
+                [kwargs["rng"], rtde_kwargs["rng"]],
+            )
             written.append(lkio.write_rtde_csv(path, stream, meta))
     return written
 
 
 def main(argv=None) -> int:
     """``python -m labkit.datasets --write DIR``: regenerate the simulated sessions."""
-    parser = argparse.ArgumentParser(prog="python -m labkit.datasets",
-                                     description="Regenerate the simulated sessions of data/.")
+    parser = argparse.ArgumentParser(
+        prog="python -m labkit.datasets", description="Regenerate the simulated sessions of data/."
+    )
     parser.add_argument("--write", metavar="DIR", required=True, help="target directory")
     args = parser.parse_args(argv)
     for path in write_datasets(args.write):
@@ -699,29 +857,44 @@ def main(argv=None) -> int:
 #: DH deltas of the simulated "true" UR5e [rad, m, m, rad] (chosen). Sized like a real factory
 #: calibration: nominal FK misses this robot by up to 1.1 mm over the joint space (median 0.5 mm)
 #: and by 0.43-0.6 mm on the graph sheet; nominal FK misses a real UR5e by 0.6-1.7 mm at 18
-#: recorded poses (shared/refdata/README.md, weijieyong/UR_kinematics_calib). The real file's
-#: huge d2/d3/theta entries (the DH form of slightly skew parallel axes) are not imitated.
-ACCURACY_TRUE_DELTAS = types.MappingProxyType({
-    "delta_theta": (0.0, 4.5e-4, -6.8e-4, 6.0e-4, 2.2e-4, 0.0),
-    "delta_a": (1.1e-4, 2.2e-4, -1.9e-4, 1.4e-4, 0.0, 0.0),
-    "delta_d": (1.7e-4, 0.0, 0.0, -1.5e-4, -9.0e-5, -1.0e-4),
-    "delta_alpha": (2.0e-4, 3.6e-4, -1.1e-3, 1.9e-4, 1.35e-3, 0.0),
-})
+#: recorded poses (weijieyong/UR_kinematics_calib, shipped in data/real/ur5e_weijieyong/). The
+#: real file's huge d2/d3/theta entries (the DH form of slightly skew parallel axes) are not
+#: imitated.
+ACCURACY_TRUE_DELTAS = types.MappingProxyType(
+    {
+        "delta_theta": (0.0, 4.5e-4, -6.8e-4, 6.0e-4, 2.2e-4, 0.0),
+        "delta_a": (1.1e-4, 2.2e-4, -1.9e-4, 1.4e-4, 0.0, 0.0),
+        "delta_d": (1.7e-4, 0.0, 0.0, -1.5e-4, -9.0e-5, -1.0e-4),
+        "delta_alpha": (2.0e-4, 3.6e-4, -1.1e-3, 1.9e-4, 1.35e-3, 0.0),
+    }
+)
 #: The simulated controller's factory calibration of that robot (its ``calibration.conf``): the
 #: true deltas plus the calibration's own estimation error (chosen; its FK is 0.02-0.11 mm from
 #: the true robot's over the joint space).
-ACCURACY_FACTORY_DELTAS = types.MappingProxyType({
-    "delta_theta": (0.0, 4.8e-4, -7.2e-4, 6.5e-4, 1.9e-4, 0.0),
-    "delta_a": (1.3e-4, 1.9e-4, -1.7e-4, 1.4e-4, 0.0, 0.0),
-    "delta_d": (1.5e-4, 0.0, 0.0, -1.2e-4, -7.0e-5, -1.0e-4),
-    "delta_alpha": (2.2e-4, 3.3e-4, -1.04e-3, 1.5e-4, 1.4e-3, 0.0),
-})
+ACCURACY_FACTORY_DELTAS = types.MappingProxyType(
+    {
+        "delta_theta": (0.0, 4.8e-4, -7.2e-4, 6.5e-4, 1.9e-4, 0.0),
+        "delta_a": (1.3e-4, 1.9e-4, -1.7e-4, 1.4e-4, 0.0, 0.0),
+        "delta_d": (1.5e-4, 0.0, 0.0, -1.2e-4, -7.0e-5, -1.0e-4),
+        "delta_alpha": (2.2e-4, 3.3e-4, -1.04e-3, 1.5e-4, 1.4e-3, 0.0),
+    }
+)
 #: ``T_base_meas`` of the simulated laser tracker as pose6 [m, rad] (chosen): on the floor 2.4 m
 #: in front of the robot, its frame turned 140° about the vertical and levelled to within 0.2°.
-TRACKER_POSE = _ro(pose6_from_transform(np.block([
-    [matrix_from_rotvec([np.deg2rad(0.2) * 0.8, -np.deg2rad(0.2) * 0.6, 0.0])
-     @ rot_z(np.deg2rad(140.0)), np.array([[-1.95], [-1.35], [-0.62]])],
-    [np.zeros((1, 3)), np.ones((1, 1))]])))
+TRACKER_POSE = _ro(
+    pose6_from_transform(
+        np.block(
+            [
+                [
+                    matrix_from_rotvec([np.deg2rad(0.2) * 0.8, -np.deg2rad(0.2) * 0.6, 0.0])
+                    @ rot_z(np.deg2rad(140.0)),
+                    np.array([[-1.95], [-1.35], [-0.62]]),
+                ],
+                [np.zeros((1, 3)), np.ones((1, 1))],
+            ]
+        )
+    )
+)
 #: Per-axis sigma of a tracker measurement [mm]: the Leica AT500's transverse maximum permissible
 #: error is ±(15 µm + 6 µm/m), typical results half of it (Leica AT500 User Manual, section 2.8,
 #: ISO 10360-10:2021): 30 µm at 2.5 m, about 15 µm typical.
@@ -733,8 +906,16 @@ REPEAT_SIGMA_MM = REPEATABILITY_MM / (2 * np.sqrt(2 / np.pi) + 3 * np.sqrt(3 - 8
 #: Design positions of six fiducial nests around the robot's mounting plate, two of them on 100 mm
 #: posts, base frame [m] (chosen); measuring them registers the tracker without using the robot's
 #: kinematics.
-FIDUCIALS = _ro([[-0.3, -0.3, 0.0], [0.3, -0.3, 0.0], [0.3, 0.3, 0.0], [-0.3, 0.3, 0.0],
-                 [-0.75, -0.2, 0.1], [-0.35, -0.55, 0.1]])
+FIDUCIALS = _ro(
+    [
+        [-0.3, -0.3, 0.0],
+        [0.3, -0.3, 0.0],
+        [0.3, 0.3, 0.0],
+        [-0.3, 0.3, 0.0],
+        [-0.75, -0.2, 0.1],
+        [-0.35, -0.55, 0.1],
+    ]
+)
 #: ``T_base_sheet`` of the graph sheet as pose6 [m, rad] (chosen): on the table 20 mm above the
 #: base plane, turned 5° about the vertical; grid point (0, 0) at its origin.
 SHEET_POSE = _ro([-0.57, -0.22, 0.02, 0.0, 0.0, np.deg2rad(5.0)])
@@ -750,7 +931,7 @@ ACCURACY_TOLERANCE_MM = 0.5
 ACCURACY_KINDS = ("fiducial", "grid", "repeat")
 _COMMANDED = {
     "movej": "joints from labkit's IK on the nominal UR5e table, sent with movej (as the 2020 code "
-             "did)",
+    "did)",
     "movel": "poses sent with movel: the controller's own IK on its calibrated model",
 }
 
@@ -789,22 +970,26 @@ def accuracy_true_model(deltas=ACCURACY_TRUE_DELTAS):
 
     Examples
     --------
-    >>> from labkit.robots import flange_offset
+    >>> from labkit.factory_calibration import flange_offset
     >>> round(float(flange_offset(accuracy_true_model())[0]) * 1e3, 3)  # mm from nominal at q = 0
     0.388
     """
-    from .robots import model_from_dh_deltas
+    from .factory_calibration import model_from_dh_deltas
 
-    return model_from_dh_deltas(**{k: deltas[k] for k in ACCURACY_TRUE_DELTAS},
-                                source="labkit.datasets: simulated true UR5e (ground truth)")
+    return model_from_dh_deltas(
+        **{k: deltas[k] for k in ACCURACY_TRUE_DELTAS},
+        source="labkit.datasets: simulated true UR5e (ground truth)",
+    )
 
 
 def accuracy_factory_model(deltas=ACCURACY_FACTORY_DELTAS):
     """The simulated controller's factory calibration (nominal table + ``deltas``)."""
-    from .robots import model_from_dh_deltas
+    from .factory_calibration import model_from_dh_deltas
 
-    return model_from_dh_deltas(**{k: deltas[k] for k in ACCURACY_FACTORY_DELTAS},
-                                source="labkit.datasets: simulated factory calibration")
+    return model_from_dh_deltas(
+        **{k: deltas[k] for k in ACCURACY_FACTORY_DELTAS},
+        source="labkit.datasets: simulated factory calibration",
+    )
 
 
 def iso9283_poses(centre=ISO_CUBE_CENTRE, edge=ISO_CUBE_EDGE) -> np.ndarray:
@@ -951,8 +1136,11 @@ def simulate_accuracy_session(
         p_cmd = grid_points(T_sheet, (rows, cols), pitch).reshape(-1, 3)
         point = np.arange(rows * cols)
         cycle = np.ones(rows * cols, dtype=int)
-        extra["sheet"] = {"T_base_sheet_pose6": [float(v) for v in np.round(sheet, 12)],
-                          "shape": [rows, cols], "pitch_m": float(pitch)}
+        extra["sheet"] = {
+            "T_base_sheet_pose6": [float(v) for v in np.round(sheet, 12)],
+            "shape": [rows, cols],
+            "pitch_m": float(pitch),
+        }
     else:
         n = int(n_cycles)
         if n < 2:
@@ -961,9 +1149,12 @@ def simulate_accuracy_session(
         p_cmd = np.tile(p5, (n, 1))
         point = np.tile(np.arange(1, 6), n)
         cycle = np.repeat(np.arange(1, n + 1), 5)
-        extra["iso9283"] = {"cube_centre_m": [float(v) for v in ISO_CUBE_CENTRE],
-                            "cube_edge_m": ISO_CUBE_EDGE, "n_cycles": n,
-                            "poses_m": [[float(v) for v in p] for p in np.round(p5, 12)]}
+        extra["iso9283"] = {
+            "cube_centre_m": [float(v) for v in ISO_CUBE_CENTRE],
+            "cube_edge_m": ISO_CUBE_EDGE,
+            "n_cycles": n,
+            "poses_m": [[float(v) for v in p] for p in np.round(p5, 12)],
+        }
     m = len(p_cmd)
     T_cmd = np.broadcast_to(np.eye(4), (m, 4, 4)).copy()
     T_cmd[:, :3, :3] = R_down
@@ -980,21 +1171,27 @@ def simulate_accuracy_session(
     p_meas = p_true @ T_meas_base[:3, :3].T + T_meas_base[:3, 3]
     p_meas = p_meas + gen.normal(0.0, float(tracker_noise_mm) / 1000.0, p_meas.shape)
     nan6 = np.full((nf, 6), np.nan)
-    cmd = np.concatenate([np.concatenate([FIDUCIALS, np.full((nf, 3), np.nan)], 1),
-                          pose6_from_transform(T_cmd)])
+    cmd = np.concatenate(
+        [np.concatenate([FIDUCIALS, np.full((nf, 3), np.nan)], 1), pose6_from_transform(T_cmd)]
+    )
     truth = {
         "true_dh_deltas": {k: list(v) for k, v in true_deltas.items()},
         "T_base_meas_pose6": [float(v) for v in np.round(tracker, 12)],
         "tcp_pose6": [float(v) for v in np.round(tcp, 12)],
-        "p_base_true_m": [[float(v) for v in p] for p in np.round(p_true, 10)],
+        "p_base_true_m": [[float(v) for v in p] for p in np.round(p_true, 12)],
     }
-    meta = {"commanded_with": _COMMANDED[commanded],
-            "robot_calibration": {k: list(v) for k, v in factory_deltas.items()},
-            **extra, "ground_truth": truth}
-    noise = {"tracker_sigma_mm_per_axis": float(tracker_noise_mm),
-             "repeatability_sigma_mm_per_axis": float(repeat_sigma_mm),
-             "fiducials": "design positions exact (no machining error)",
-             "joints": "reported exactly (the scatter is in the attained position)"}
+    meta = {
+        "commanded_with": _COMMANDED[commanded],
+        "robot_calibration": {k: list(v) for k, v in factory_deltas.items()},
+        **extra,
+        "ground_truth": truth,
+    }
+    noise = {
+        "tracker_sigma_mm_per_axis": float(tracker_noise_mm),
+        "repeatability_sigma_mm_per_axis": float(repeat_sigma_mm),
+        "fiducials": "design positions exact (no machining error)",
+        "joints": "reported exactly (the scatter is in the attained position)",
+    }
     kwargs = {"commanded": commanded}
     if session == "repeat":
         kwargs["n_cycles"] = int(n_cycles)
@@ -1017,35 +1214,49 @@ def simulate_accuracy_session(
 
 #: (file, generator kwargs, description) of the accuracy sessions in data/.
 ACCURACY_FILES = (
-    ("accuracy_grid_movej.csv",
-     {"session": "grid", "commanded": "movej", "rng": 6101},
-     "graph sheet 6 x 8 at 25 mm, joints from labkit's nominal IK sent with movej (the 2020 way)"),
-    ("accuracy_grid_movel.csv",
-     {"session": "grid", "commanded": "movel", "rng": 6102},
-     "the same graph sheet, poses sent with movel (the controller's calibrated IK)"),
-    ("accuracy_repeat.csv",
-     {"session": "repeat", "commanded": "movel", "n_cycles": 30, "rng": 6103},
-     "ISO 9283 pose test: five poses of a 200 mm cube, 30 cycles, poses sent with movel"),
+    (
+        "accuracy_grid_movej.csv",
+        {"session": "grid", "commanded": "movej", "rng": 6101},
+        "graph sheet 6 x 8 at 25 mm, joints from labkit's nominal IK sent with movej "
+        "(the 2020 way)",
+    ),
+    (
+        "accuracy_grid_movel.csv",
+        {"session": "grid", "commanded": "movel", "rng": 6102},
+        "the same graph sheet, poses sent with movel (the controller's calibrated IK)",
+    ),
+    (
+        "accuracy_repeat.csv",
+        {"session": "repeat", "commanded": "movel", "n_cycles": 30, "rng": 6103},
+        "ISO 9283 pose test: five poses of a 200 mm cube, 30 cycles, poses sent with movel",
+    ),
 )
 
-_ACCURACY_UNITS = {"kind": "label (fiducial, grid, repeat)",
-                   "point": "index (fiducial 1.., grid row * n_cols + col, ISO pose 1..5)",
-                   "cycle": "index (1-based visit number)"}
+_ACCURACY_UNITS = {
+    "kind": "label (fiducial, grid, repeat)",
+    "point": "index (fiducial 1.., grid row * n_cols + col, ISO pose 1..5)",
+    "cycle": "index (1-based visit number)",
+}
 
 
 def _accuracy_table(s: AccuracySession) -> pd.DataFrame:
     """Pendant-unit table of a session, robot cells of fiducial rows left empty."""
-    cols = {"kind": list(s.kind), "point": [str(int(v)) for v in s.point],
-            "cycle": [str(int(v)) for v in s.cycle]}
+    cols = {
+        "kind": list(s.kind),
+        "point": [str(int(v)) for v in s.point],
+        "cycle": [str(int(v)) for v in s.cycle],
+    }
     cmd = np.asarray(s.cmd_poses)
     rep = np.asarray(s.tcp_poses)
     q = np.rad2deg(np.asarray(s.q))
-    blocks = [(("cmd_x_mm", "cmd_y_mm", "cmd_z_mm"), cmd[:, :3] * 1000.0),
-              (("cmd_rx_rad", "cmd_ry_rad", "cmd_rz_rad"), cmd[:, 3:]),
-              (lkio.PENDANT_POSITION_COLUMNS, rep[:, :3] * 1000.0),
-              (lkio.PENDANT_ROTVEC_RAD_COLUMNS, rep[:, 3:]),
-              (lkio.PENDANT_JOINT_COLUMNS, q),
-              (("meas_x_mm", "meas_y_mm", "meas_z_mm"), np.asarray(s.p_meas) * 1000.0)]
+    blocks = [
+        (("cmd_x_mm", "cmd_y_mm", "cmd_z_mm"), cmd[:, :3] * 1000.0),
+        (("cmd_rx_rad", "cmd_ry_rad", "cmd_rz_rad"), cmd[:, 3:]),
+        (lkio.PENDANT_POSITION_COLUMNS, rep[:, :3] * 1000.0),
+        (lkio.PENDANT_ROTVEC_RAD_COLUMNS, rep[:, 3:]),
+        (lkio.PENDANT_JOINT_COLUMNS, q),
+        (("meas_x_mm", "meas_y_mm", "meas_z_mm"), np.asarray(s.p_meas) * 1000.0),
+    ]
     for names, vals in blocks:
         for name, col in zip(names, vals.T, strict=True):
             cols[name] = ["" if not np.isfinite(v) else float(v) for v in col]
@@ -1054,24 +1265,34 @@ def _accuracy_table(s: AccuracySession) -> pd.DataFrame:
 
 def _accuracy_meta(name: str, s: AccuracySession, columns, description: str, seed) -> dict:
     suffix = {"mm": "mm", "rad": "rad (rotation vector)", "deg": "deg"}
-    units = {c: _ACCURACY_UNITS[c] if c in _ACCURACY_UNITS else suffix[c.rsplit("_", 1)[-1]]
-             for c in columns}
+    units = {
+        c: _ACCURACY_UNITS[c] if c in _ACCURACY_UNITS else suffix[c.rsplit("_", 1)[-1]]
+        for c in columns
+    }
     meta = {
         "labkit_sidecar": lkio.SIDECAR_VERSION,
         "file": name,
         "procedure": "accuracy",
         "format": "pendant",
         "robot": "ur5e",
-        "date": "none: simulated (deterministic, regenerated identically by the generator call)",
-        "recorded_how": ("simulated: commanded TCP pose, the controller's reported TCP pose and "
-                         "joints in pendant units (mm, rotation vector rad, deg), and a laser "
-                         "tracker's measurement of the tool tip (mm, tracker frame); "
-                         + s.meta["commanded_with"]),
+        "date": (
+            "none: simulated (deterministic: the generator call writes it again, equal to "
+            "within the written resolution on any machine)"
+        ),
+        "recorded_how": (
+            "simulated: commanded TCP pose, the controller's reported TCP pose and "
+            "joints in pendant units (mm, rotation vector rad, deg), and a laser "
+            "tracker's measurement of the tool tip (mm, tracker frame); " + s.meta["commanded_with"]
+        ),
         "description": description,
         "device": "laser tracker (simulated), frame 'meas'",
-        "frames": {"cmd": "base -> tcp (commanded)", "pose": "base -> tcp (reported)",
-                   "meas": "meas (the tracker's own frame): tool tip, or fiducial nest"},
+        "frames": {
+            "cmd": "base -> tcp (commanded)",
+            "pose": "base -> tcp (reported)",
+            "meas": "meas (the tracker's own frame): tool tip, or fiducial nest",
+        },
         "units": units,
+        "resolution": _resolution(columns, "accuracy"),
         "tcp_in_use": [float(v) for v in np.round(TRUE_TCP, 12)],
         "payload_in_use": {"mass_kg": 0.0, "cog_m": [0.0, 0.0, 0.0]},
         "gravity_m_s2": 9.82,
@@ -1079,8 +1300,12 @@ def _accuracy_meta(name: str, s: AccuracySession, columns, description: str, see
         "commanded_with": s.meta["commanded_with"],
         "robot_calibration": dict(s.meta["robot_calibration"]),
         "simulated": True,
-        "generator": {"call": s.call, "regenerate": _REGENERATE, "seed": seed,
-                      "noise_model": dict(s.noise)},
+        "generator": {
+            "call": s.call,
+            "regenerate": _REGENERATE,
+            "seed": seed,
+            "noise_model": dict(s.noise),
+        },
     }
     for key in ("sheet", "iso9283"):
         if key in s.meta:
@@ -1108,7 +1333,7 @@ def write_accuracy_datasets(directory=DATA_DIR) -> list[Path]:
         s = simulate_accuracy_session(**kwargs)
         table = _accuracy_table(s)
         meta = _accuracy_meta(name, s, table.columns, description, kwargs["rng"])
-        written.append(lkio.write_pendant_csv(directory / name, table, meta))
+        written.append(lkio.write_accuracy_csv(directory / name, table, meta))
     return written
 
 

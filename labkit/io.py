@@ -35,6 +35,8 @@ the samples where the arm stood still into one row per pose.
       "frames": {"pose": "base->tcp_in_use",  * frame of each quantity; "wrench" is
                  "wrench": "flange"},           "flange" or "base" (payload recordings)
       "units": {"x_mm": "mm", ...},           * unit of every column
+      "resolution": {"x_mm": 0.01, ...},        step each number is written to, in the
+                                                column's unit (labkit's writers: see below)
       "simulated": false,                     * true for labkit.datasets output, which then
                                                 also carries "generator" (call, seed, noise
                                                 model) and "ground_truth"
@@ -50,6 +52,37 @@ NaN, text, degrees where radians are expected, millimetres where metres are expe
 reverse), timestamps that go backwards. They return pandas DataFrames in SI units and never modify
 their input. Writers write to a temporary file beside the target and move it into place
 (``os.replace``), so a reader never sees half a file.
+
+**Written precision.** The writers round every number to a fixed number of decimals, stated here
+and kept in :data:`PENDANT_DECIMALS`, :data:`RTDE_DECIMALS`, :data:`ACCURACY_DECIMALS` and
+:data:`SIDECAR_DECIMALS` (:func:`written_resolution` gives the step of a column). A file then says
+no more than the instrument reports, and the same recording is written with the same digits on
+every machine, although the simulator's floats may differ in their last bits between CPUs and BLAS
+kernels. A value that lands on a rounding edge can still come out one step apart, so compare
+regenerated files with shipped ones numerically, within one step, never byte for byte. The loaders
+read any precision.
+
+============================  ==================  ====================================
+file, columns                 written to          why
+============================  ==================  ====================================
+pendant ``x_mm .. z_mm``      0.01 mm             what the teach pendant shows
+pendant ``rx_rad .. rz_rad``  0.0001 rad          what the teach pendant shows
+pendant ``q1_deg .. q6_deg``  0.01°               what the teach pendant shows
+pendant ``fx_N .. tz_Nm``     0.01 N, 0.001 N·m   far below the UR5e F/T sensor's
+                                                  precision (3.5 N, 0.2 N·m)
+RTDE ``timestamp``            1 µs                the controller's cycle is 2 ms
+RTDE ``actual_q_*``           1e-9 rad            RTDE sends doubles; 1e-9 m and rad
+RTDE ``actual_TCP_pose_*``    1e-9 m, 1e-9 rad    are 30 000 times finer than the
+                                                  arm's 0.03 mm repeatability
+RTDE ``actual_TCP_force_*``   1e-6 N, 1e-6 N·m    doubles as well
+accuracy ``cmd_*``, ``x_mm``  1e-6 mm, 1e-9 rad,  the controller's doubles as the test
+.. ``rz_rad``, ``q*_deg``     1e-7°               script reads them: RTDE's precision
+                                                  in pendant units
+accuracy ``meas_*_mm``        0.001 mm            a fifteenth of the tracker's 15 µm
+                                                  noise
+sidecar numbers               12 decimals         1e-12 of the SI unit (pm, prad):
+                                                  ground truth finer than any reading
+============================  ==================  ====================================
 """
 
 from __future__ import annotations
@@ -65,6 +98,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .pendant import DECIMALS as _PENDANT_SHOWS
 from .transforms import (
     invert_transform,
     matrix_from_quat_xyzw,
@@ -99,24 +133,39 @@ __all__ = [
     "write_pendant_csv",
     "write_rtde_csv",
     "pendant_frame",
+    "PENDANT_DECIMALS",
+    "RTDE_DECIMALS",
+    "ACCURACY_DECIMALS",
+    "SIDECAR_DECIMALS",
+    "written_resolution",
     "load_ros_pose_wrench",
     "DATA_DIR",
-    "REFDATA_ENV",
+    "REAL_DATA_DIR",
     "list_sessions",
     "session_path",
     "load_session",
-    "refdata_dir",
-    "refdata_path",
+    "real_data_path",
 ]
 
 SIDECAR_VERSION = 1
 
-#: ``data/`` of the source tree: the recorded (simulated) sessions the workbooks use; see
-#: :func:`list_sessions` and :func:`load_session`.
-DATA_DIR = Path(__file__).resolve().parents[1] / "data"
 
-#: Environment variable naming the public reference data folder (see :func:`refdata_dir`).
-REFDATA_ENV = "LABKIT_REFDATA"
+def _data_dir() -> Path:
+    # A wheel installs data/ as the package data labkit/data (pyproject.toml maps it); a checkout
+    # (and the editable install of one) keeps it at the top of the repository, beside labkit/.
+    here = Path(__file__).resolve().parent
+    installed = here / "data"
+    return installed if installed.is_dir() else here.parent / "data"
+
+
+#: The shipped data: the recorded (simulated) sessions the workbooks use (see
+#: :func:`list_sessions` and :func:`load_session`) and the real datasets in ``real/``. It is
+#: ``data/`` of a checkout, or the package data ``labkit/data`` of an installed wheel.
+DATA_DIR = _data_dir()
+
+#: The real measured datasets shipped with labkit, one folder each with its licence and a
+#: ``PROVENANCE.md`` (``data/real/README.md`` lists them); see :func:`real_data_path`.
+REAL_DATA_DIR = DATA_DIR / "real"
 
 #: Canonical per-pose columns (SI) of every loader's result.
 POSE_COLUMNS = ("x_m", "y_m", "z_m", "rx_rad", "ry_rad", "rz_rad")
@@ -140,8 +189,17 @@ RTDE_FORCE_COLUMNS = tuple(f"actual_TCP_force_{i}" for i in range(6))
 #: closer than this in a millimetre column for metres.
 _MAX_POSITION_M = 3.0
 
-_REQUIRED_SIDECAR = ("labkit_sidecar", "procedure", "format", "robot", "date", "recorded_how",
-                     "frames", "units", "simulated")
+_REQUIRED_SIDECAR = (
+    "labkit_sidecar",
+    "procedure",
+    "format",
+    "robot",
+    "date",
+    "recorded_how",
+    "frames",
+    "units",
+    "simulated",
+)
 _PROCEDURES = ("tcp", "plane", "payload", "accuracy")  # accuracy: see load_accuracy
 _FORMATS = ("pendant", "rtde")
 
@@ -162,8 +220,16 @@ class RecordingError(ValueError):
         The sidecar key.
     """
 
-    def __init__(self, path, message: str, *, row: int | None = None, column: str | None = None,
-                 key: str | None = None, line: int | None = None):
+    def __init__(
+        self,
+        path,
+        message: str,
+        *,
+        row: int | None = None,
+        column: str | None = None,
+        key: str | None = None,
+        line: int | None = None,
+    ):
         self.path, self.row, self.column, self.key = str(path), row, column, key
         parts = [str(path)]
         if row is not None:
@@ -172,8 +238,9 @@ class RecordingError(ValueError):
             parts.append(f"column {column!r}")
         if key is not None:
             parts.append(f"key {key!r}")
-        super().__init__(parts[0] + (": " + ", ".join(parts[1:]) if parts[1:] else "")
-                         + f": {message}")
+        super().__init__(
+            parts[0] + (": " + ", ".join(parts[1:]) if parts[1:] else "") + f": {message}"
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -210,8 +277,11 @@ def read_sidecar(path) -> Mapping:
     """
     side = sidecar_path(path)
     if not side.is_file():
-        raise RecordingError(side, f"sidecar missing: every recording needs one ({Path(path).name} "
-                                   f"-> {side.name}; see labkit.io for the format)")
+        raise RecordingError(
+            side,
+            f"sidecar missing: every recording needs one ({Path(path).name} "
+            f"-> {side.name}; see labkit.io for the format)",
+        )
     try:
         meta = json.loads(side.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
@@ -220,35 +290,49 @@ def read_sidecar(path) -> Mapping:
         raise RecordingError(side, f"expected a JSON object, got {type(meta).__name__}")
     for key in _REQUIRED_SIDECAR:
         if key not in meta:
-            raise RecordingError(side, f"key missing (required: {', '.join(_REQUIRED_SIDECAR)})",
-                                 key=key)
+            raise RecordingError(
+                side, f"key missing (required: {', '.join(_REQUIRED_SIDECAR)})", key=key
+            )
     if meta["labkit_sidecar"] != SIDECAR_VERSION:
-        raise RecordingError(side, f"expected version {SIDECAR_VERSION}, got "
-                                   f"{meta['labkit_sidecar']!r}", key="labkit_sidecar")
+        raise RecordingError(
+            side,
+            f"expected version {SIDECAR_VERSION}, got {meta['labkit_sidecar']!r}",
+            key="labkit_sidecar",
+        )
     for key, allowed in (("procedure", _PROCEDURES), ("format", _FORMATS)):
         if meta[key] not in allowed:
-            raise RecordingError(side, f"expected one of {', '.join(allowed)}, got {meta[key]!r}",
-                                 key=key)
+            raise RecordingError(
+                side, f"expected one of {', '.join(allowed)}, got {meta[key]!r}", key=key
+            )
     for key in ("frames", "units"):
         if not isinstance(meta[key], dict):
             raise RecordingError(side, "expected a JSON object", key=key)
     if not isinstance(meta["simulated"], bool):
-        raise RecordingError(side, f"expected true or false, got {meta['simulated']!r}",
-                             key="simulated")
+        raise RecordingError(
+            side, f"expected true or false, got {meta['simulated']!r}", key="simulated"
+        )
     if meta["simulated"]:
         for key in ("generator", "ground_truth"):
             if key not in meta:
-                raise RecordingError(side, "key missing: a simulated recording must say how it "
-                                           "was generated and its ground truth", key=key)
+                raise RecordingError(
+                    side,
+                    "key missing: a simulated recording must say how it "
+                    "was generated and its ground truth",
+                    key=key,
+                )
     if meta["procedure"] == "payload" and meta["frames"].get("wrench") not in ("flange", "base"):
-        raise RecordingError(side, "expected frames.wrench 'flange' or 'base' for a payload "
-                                   f"recording, got {meta['frames'].get('wrench')!r}",
-                             key="frames.wrench")
+        raise RecordingError(
+            side,
+            "expected frames.wrench 'flange' or 'base' for a payload "
+            f"recording, got {meta['frames'].get('wrench')!r}",
+            key="frames.wrench",
+        )
     tcp = meta.get("tcp_in_use", [0.0] * 6)
     arr = np.asarray(tcp, dtype=object)
     if arr.shape != (6,) or not all(isinstance(v, int | float) and np.isfinite(v) for v in tcp):
-        raise RecordingError(side, f"expected 6 numbers (pose6 [m, rad]), got {tcp!r}",
-                             key="tcp_in_use")
+        raise RecordingError(
+            side, f"expected 6 numbers (pose6 [m, rad]), got {tcp!r}", key="tcp_in_use"
+        )
     if "gravity_m_s2" in meta:
         g = meta["gravity_m_s2"]
         if not isinstance(g, int | float) or not g > 0:
@@ -283,12 +367,21 @@ def write_sidecar(path, meta: Mapping) -> Path:
     path : str or Path
         The recording's path (``.csv``); the sidecar goes to :func:`sidecar_path`.
     meta : mapping
-        JSON-serialisable content (see the module docstring).
+        JSON-serialisable content (see the module docstring). Every float is written rounded to
+        :data:`SIDECAR_DECIMALS` decimal places (1e-12 of its SI unit).
 
     Returns
     -------
     Path
         The sidecar written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> p = write_sidecar(folder / "s.csv", {"tcp_m": [0.1 + 0.2, -1e-17]})
+    >>> p.read_text().split()
+    ['{', '"tcp_m":', '[', '0.3,', '0.0', ']', '}']
     """
     text = json.dumps(_jsonable(meta), indent=2, ensure_ascii=False) + "\n"
     return _atomic_write_text(sidecar_path(path), text)
@@ -306,7 +399,7 @@ def _jsonable(x):
     if isinstance(x, np.integer):
         return int(x)
     if isinstance(x, np.floating | float):
-        return float(x)
+        return round(float(x), SIDECAR_DECIMALS) + 0.0  # + 0.0: no "-0.0"
     return x
 
 
@@ -332,8 +425,14 @@ def _read_table(path) -> pd.DataFrame:
         if names.index(name) != k:
             raise RecordingError(path, "appears twice in the header", column=name)
     try:
-        df = pd.read_csv(path, sep=sep, dtype=str, keep_default_na=False, skipinitialspace=True,
-                         engine="python" if sep != "," else "c")
+        df = pd.read_csv(
+            path,
+            sep=sep,
+            dtype=str,
+            keep_default_na=False,
+            skipinitialspace=True,
+            engine="python" if sep != "," else "c",
+        )
     except pd.errors.ParserError as exc:
         raise RecordingError(path, f"cannot parse as CSV ({exc})".replace("\n", " ")) from None
     df.columns = [str(c).strip() for c in df.columns]
@@ -346,21 +445,30 @@ def _check_columns(path, df: pd.DataFrame, required, optional_groups, extra: str
     cols = list(df.columns)
     for c in required:
         if c not in cols:
-            raise RecordingError(path, f"missing (line 1 has: {', '.join(cols)}; required: "
-                                       f"{', '.join(required)})", column=c)
+            raise RecordingError(
+                path,
+                f"missing (line 1 has: {', '.join(cols)}; required: {', '.join(required)})",
+                column=c,
+            )
     for group in optional_groups:
         present = [c for c in group if c in cols]
         if present and len(present) != len(group):
             missing = next(c for c in group if c not in cols)
-            raise RecordingError(path, f"missing: {', '.join(group)} come together (found "
-                                       f"{', '.join(present)})", column=missing)
+            raise RecordingError(
+                path,
+                f"missing: {', '.join(group)} come together (found {', '.join(present)})",
+                column=missing,
+            )
     if extra == "error":
         known = set(required).union(*map(set, optional_groups))
         for c in cols:
             if c not in known:
-                raise RecordingError(path, f"unexpected column (expected only: "
-                                           f"{', '.join(sorted(known, key=_order(cols)))})",
-                                     column=c)
+                raise RecordingError(
+                    path,
+                    f"unexpected column (expected only: "
+                    f"{', '.join(sorted(known, key=_order(cols)))})",
+                    column=c,
+                )
     elif extra != "ignore":
         raise ValueError(f"extra: expected 'error' or 'ignore', got {extra!r}")
 
@@ -379,10 +487,10 @@ def _numbers(path, df: pd.DataFrame, columns) -> np.ndarray:
         if bad.any():
             r = int(np.argmax(bad))
             cell = text.iloc[r]
-            what = ("an empty cell" if cell == "" else "NaN" if cell.lower() == "nan"
-                    else f"{cell!r}")
-            raise RecordingError(path, f"expected a finite number, got {what}", row=r + 1,
-                                 column=c)
+            what = (
+                "an empty cell" if cell == "" else "NaN" if cell.lower() == "nan" else f"{cell!r}"
+            )
+            raise RecordingError(path, f"expected a finite number, got {what}", row=r + 1, column=c)
         out[:, j] = vals
     return out
 
@@ -397,11 +505,18 @@ def _check_rotvec(path, rv: np.ndarray, columns, limit: float, unit: str) -> Non
     bad = norm > limit * (1 + 1e-6)
     if bad.any():
         r = int(np.argmax(bad))
-        hint = ("these look like degrees: name the columns rx_deg, ry_deg, rz_deg or convert to "
-                "radians" if unit == "rad" else "more than a full turn is no rotation vector")
-        raise RecordingError(path, f"rotation vector ({', '.join(columns)}) has norm "
-                                   f"{norm[r]:.6g} {unit} > {limit:.6g} {unit}; {hint}",
-                             row=r + 1, column=columns[int(np.argmax(np.abs(rv[r])))])
+        hint = (
+            "these look like degrees: name the columns rx_deg, ry_deg, rz_deg or convert to radians"
+            if unit == "rad"
+            else "more than a full turn is no rotation vector"
+        )
+        raise RecordingError(
+            path,
+            f"rotation vector ({', '.join(columns)}) has norm "
+            f"{norm[r]:.6g} {unit} > {limit:.6g} {unit}; {hint}",
+            row=r + 1,
+            column=columns[int(np.argmax(np.abs(rv[r])))],
+        )
 
 
 def _check_joints(path, q: np.ndarray, columns, limit: float, unit: str) -> None:
@@ -409,8 +524,12 @@ def _check_joints(path, q: np.ndarray, columns, limit: float, unit: str) -> None
     if bad.any():
         r, j = (int(i) for i in np.argwhere(bad)[0])
         hint = "the value looks like degrees" if unit == "rad" else "outside every UR joint range"
-        raise RecordingError(path, f"joint angle {q[r, j]:.6g} {unit} is outside ±{limit:.6g} "
-                                   f"{unit}; {hint}", row=r + 1, column=columns[j])
+        raise RecordingError(
+            path,
+            f"joint angle {q[r, j]:.6g} {unit} is outside ±{limit:.6g} {unit}; {hint}",
+            row=r + 1,
+            column=columns[j],
+        )
 
 
 def load_pendant_csv(path, *, extra: str = "error") -> pd.DataFrame:
@@ -443,10 +562,18 @@ def load_pendant_csv(path, *, extra: str = "error") -> pd.DataFrame:
     """
     df = _read_table(path)
     cols = list(df.columns)
-    rot = PENDANT_ROTVEC_DEG_COLUMNS if "rx_deg" in cols and "rx_rad" not in cols \
+    rot = (
+        PENDANT_ROTVEC_DEG_COLUMNS
+        if "rx_deg" in cols and "rx_rad" not in cols
         else PENDANT_ROTVEC_RAD_COLUMNS
-    _check_columns(path, df, PENDANT_POSITION_COLUMNS + rot,
-                   [PENDANT_JOINT_COLUMNS, WRENCH_COLUMNS, (LABEL_COLUMN,)], extra)
+    )
+    _check_columns(
+        path,
+        df,
+        PENDANT_POSITION_COLUMNS + rot,
+        [PENDANT_JOINT_COLUMNS, WRENCH_COLUMNS, (LABEL_COLUMN,)],
+        extra,
+    )
     xyz = _numbers(path, df, PENDANT_POSITION_COLUMNS)
     rv = _numbers(path, df, rot)
     if rot == PENDANT_ROTVEC_RAD_COLUMNS:
@@ -457,10 +584,14 @@ def load_pendant_csv(path, *, extra: str = "error") -> pd.DataFrame:
     dist = np.linalg.norm(xyz, axis=1)
     if dist.max() < _MAX_POSITION_M:
         r = int(np.argmax(dist))
-        raise RecordingError(path, f"every position is within {_MAX_POSITION_M:g} mm of the base "
-                                   f"origin (largest {dist[r]:.4g}); the values look like metres "
-                                   f"-- the x_mm, y_mm, z_mm columns take millimetres",
-                             row=r + 1, column="x_mm")
+        raise RecordingError(
+            path,
+            f"every position is within {_MAX_POSITION_M:g} mm of the base "
+            f"origin (largest {dist[r]:.4g}); the values look like metres "
+            f"-- the x_mm, y_mm, z_mm columns take millimetres",
+            row=r + 1,
+            column="x_mm",
+        )
     out = pd.DataFrame(np.concatenate([xyz / 1000.0, rv], axis=1), columns=list(POSE_COLUMNS))
     if "q1_deg" in cols:
         q = _numbers(path, df, PENDANT_JOINT_COLUMNS)
@@ -473,8 +604,12 @@ def load_pendant_csv(path, *, extra: str = "error") -> pd.DataFrame:
         bad = ~labels.isin(PLANE_ROLES)
         if bad.any():
             r = int(np.argmax(bad.to_numpy()))
-            raise RecordingError(path, f"expected one of {', '.join(PLANE_ROLES)}, got "
-                                       f"{labels.iloc[r]!r}", row=r + 1, column=LABEL_COLUMN)
+            raise RecordingError(
+                path,
+                f"expected one of {', '.join(PLANE_ROLES)}, got {labels.iloc[r]!r}",
+                row=r + 1,
+                column=LABEL_COLUMN,
+            )
         out[LABEL_COLUMN] = labels.to_numpy(dtype=object)
     return out
 
@@ -505,16 +640,23 @@ def load_rtde_csv(path, *, extra: str = "error", require_force: bool = False) ->
     required = (RTDE_TIME_COLUMN,) + RTDE_Q_COLUMNS + RTDE_POSE_COLUMNS
     required += RTDE_FORCE_COLUMNS if require_force else ()
     _check_columns(path, df, required, [RTDE_FORCE_COLUMNS], extra)
-    cols = list(required) + ([c for c in RTDE_FORCE_COLUMNS if c not in required]
-                             if RTDE_FORCE_COLUMNS[0] in df.columns else [])
+    cols = list(required) + (
+        [c for c in RTDE_FORCE_COLUMNS if c not in required]
+        if RTDE_FORCE_COLUMNS[0] in df.columns
+        else []
+    )
     x = _numbers(path, df, cols)
     out = pd.DataFrame(x, columns=cols)
     t = x[:, 0]
     back = np.diff(t) <= 0
     if back.any():
         r = int(np.argmax(back)) + 2
-        raise RecordingError(path, f"timestamps must increase: {t[r - 1]:.6g} s does not come "
-                                   f"after {t[r - 2]:.6g} s", row=r, column=RTDE_TIME_COLUMN)
+        raise RecordingError(
+            path,
+            f"timestamps must increase: {t[r - 1]:.6g} s does not come after {t[r - 2]:.6g} s",
+            row=r,
+            column=RTDE_TIME_COLUMN,
+        )
     _check_joints(path, out[list(RTDE_Q_COLUMNS)].to_numpy(), RTDE_Q_COLUMNS, 2 * np.pi, "rad")
     pose = out[list(RTDE_POSE_COLUMNS)].to_numpy()
     _check_rotvec(path, pose[:, 3:], RTDE_POSE_COLUMNS[3:], 2 * np.pi, "rad")
@@ -523,15 +665,20 @@ def load_rtde_csv(path, *, extra: str = "error", require_force: bool = False) ->
     if far.any():
         r = int(np.argmax(far))
         j = int(np.argmax(np.abs(pose[r, :3])))
-        raise RecordingError(path, f"TCP position {dist[r]:.6g} m from the base is beyond any UR "
-                                   f"arm's reach ({_MAX_POSITION_M:g} m); the values look like "
-                                   f"millimetres -- RTDE reports metres", row=r + 1,
-                             column=RTDE_POSE_COLUMNS[j])
+        raise RecordingError(
+            path,
+            f"TCP position {dist[r]:.6g} m from the base is beyond any UR "
+            f"arm's reach ({_MAX_POSITION_M:g} m); the values look like "
+            f"millimetres -- RTDE reports metres",
+            row=r + 1,
+            column=RTDE_POSE_COLUMNS[j],
+        )
     return out
 
 
-def static_poses(stream: pd.DataFrame, *, max_joint_speed: float = 0.005,
-                 min_samples: int = 3) -> pd.DataFrame:
+def static_poses(
+    stream: pd.DataFrame, *, max_joint_speed: float = 0.005, min_samples: int = 3
+) -> pd.DataFrame:
     """Average the samples of an RTDE stream where the arm stood still, one row per pose.
 
     Parameters
@@ -562,7 +709,8 @@ def static_poses(stream: pd.DataFrame, *, max_joint_speed: float = 0.005,
     still[:-1] |= still_step
     if not still.any():
         cols = list(POSE_COLUMNS + JOINT_COLUMNS) + (
-            list(WRENCH_COLUMNS) if RTDE_FORCE_COLUMNS[0] in stream.columns else [])
+            list(WRENCH_COLUMNS) if RTDE_FORCE_COLUMNS[0] in stream.columns else []
+        )
         return pd.DataFrame(columns=cols + ["t_start_s", "t_end_s", "n_samples"])
     ids = seg_id[still]
     start = np.flatnonzero(np.concatenate([[True], ids[1:] != ids[:-1]]))
@@ -643,7 +791,8 @@ class Recording:
     def flange_poses(self) -> np.ndarray:
         """Base-to-flange poses, shape (N, 6): the TCP poses with ``tcp_in_use`` taken off."""
         T = transform_from_pose6(self.tcp_poses()) @ invert_transform(
-            transform_from_pose6(self.tcp_in_use))
+            transform_from_pose6(self.tcp_in_use)
+        )
         return pose6_from_transform(T)
 
     def wrenches(self) -> np.ndarray:
@@ -651,8 +800,9 @@ class Recording:
         flange centre (an RTDE ``actual_TCP_force`` taken at a non-zero TCP is moved to the flange).
         """
         if WRENCH_COLUMNS[0] not in self.poses.columns:
-            raise RecordingError(self.path, "this recording has no force/torque columns",
-                                 column=WRENCH_COLUMNS[0])
+            raise RecordingError(
+                self.path, "this recording has no force/torque columns", column=WRENCH_COLUMNS[0]
+            )
         w = self.poses[list(WRENCH_COLUMNS)].to_numpy(dtype=np.float64).copy()
         t = self.tcp_in_use[:3]
         if self.meta["format"] == "rtde" and np.any(t != 0):
@@ -681,8 +831,11 @@ class Recording:
         (5, 3)
         """
         if self.procedure != "plane":
-            raise RecordingError(self.path, f"plane_points: expected a plane recording, got "
-                                            f"procedure {self.procedure!r}", key="procedure")
+            raise RecordingError(
+                self.path,
+                f"plane_points: expected a plane recording, got procedure {self.procedure!r}",
+                key="procedure",
+            )
         labels = list(self.labels())
         order = [labels.index(r) for r in ("origin", "x_axis", "y_axis")]
         order += [k for k, lab in enumerate(labels) if lab == "extra"]
@@ -731,27 +884,40 @@ def _load_calibration_recording(path, *, extra: str = "error") -> Recording:
         poses = load_pendant_csv(path, extra=extra)
         stream = None
         if meta["procedure"] == "payload" and WRENCH_COLUMNS[0] not in poses.columns:
-            raise RecordingError(path, "missing: a payload recording needs the force/torque "
-                                       f"columns {', '.join(WRENCH_COLUMNS)}",
-                                 column=WRENCH_COLUMNS[0])
+            raise RecordingError(
+                path,
+                "missing: a payload recording needs the force/torque "
+                f"columns {', '.join(WRENCH_COLUMNS)}",
+                column=WRENCH_COLUMNS[0],
+            )
     else:
         stream = load_rtde_csv(path, extra=extra, require_force=meta["procedure"] == "payload")
         poses = static_poses(stream)
         if len(poses) == 0:
-            raise RecordingError(path, "no still segments found: the arm never stood still for "
-                                       "3 samples or more", column=RTDE_Q_COLUMNS[0])
+            raise RecordingError(
+                path,
+                "no still segments found: the arm never stood still for 3 samples or more",
+                column=RTDE_Q_COLUMNS[0],
+            )
     if meta["procedure"] == "plane":
         if LABEL_COLUMN not in poses.columns:
-            raise RecordingError(path, f"missing: a plane recording labels its rows "
-                                       f"({', '.join(PLANE_ROLES)})", column=LABEL_COLUMN)
+            raise RecordingError(
+                path,
+                f"missing: a plane recording labels its rows ({', '.join(PLANE_ROLES)})",
+                column=LABEL_COLUMN,
+            )
         labels = list(poses[LABEL_COLUMN])
         for role, most in (("origin", 1), ("x_axis", 1), ("y_axis", 1), ("orientation", 1)):
             k = labels.count(role)
             if k > most or (k == 0 and role != "orientation"):
                 row = (labels.index(role, labels.index(role) + 1) + 1) if k > most else None
                 want = "at most one row" if role == "orientation" else "one row"
-                raise RecordingError(path, f"expected {want} labelled {role!r}, got {k}", row=row,
-                                     column=LABEL_COLUMN)
+                raise RecordingError(
+                    path,
+                    f"expected {want} labelled {role!r}, got {k}",
+                    row=row,
+                    column=LABEL_COLUMN,
+                )
     return Recording(path=path, meta=meta, poses=poses, stream=stream)
 
 
@@ -780,8 +946,12 @@ def pendant_frame(tcp_poses, *, q=None, wrenches=None, labels=None) -> pd.DataFr
         Columns ``x_mm .. rz_rad``, then ``q1_deg ..``, ``fx_N ..``, ``point`` as given.
     """
     x = np.asarray(tcp_poses, dtype=np.float64)
-    df = pd.DataFrame({**dict(zip(PENDANT_POSITION_COLUMNS, (x[:, :3] * 1000.0).T, strict=True)),
-                       **dict(zip(PENDANT_ROTVEC_RAD_COLUMNS, x[:, 3:].T, strict=True))})
+    df = pd.DataFrame(
+        {
+            **dict(zip(PENDANT_POSITION_COLUMNS, (x[:, :3] * 1000.0).T, strict=True)),
+            **dict(zip(PENDANT_ROTVEC_RAD_COLUMNS, x[:, 3:].T, strict=True)),
+        }
+    )
     if q is not None:
         df[list(PENDANT_JOINT_COLUMNS)] = np.rad2deg(np.asarray(q, dtype=np.float64))
     if wrenches is not None:
@@ -791,15 +961,94 @@ def pendant_frame(tcp_poses, *, q=None, wrenches=None, labels=None) -> pd.DataFr
     return df
 
 
-_DECIMALS = {"mm": 4, "rad": 7, "deg": 5, "N": 4, "Nm": 5}
+#: Decimal places of the numbers :func:`write_pendant_csv` writes, by the column's unit (the
+#: suffix of its name): what the teach pendant shows (:data:`labkit.pendant.DECIMALS`: 0.01 mm,
+#: 0.0001 rad, 0.01°), and forces to 0.01 N and torques to 0.001 N·m, far below the F/T sensor's
+#: precision (3.5 N, 0.2 N·m).
+PENDANT_DECIMALS = types.MappingProxyType({**_PENDANT_SHOWS, "N": 2, "Nm": 3})
+#: Decimal places of the numbers :func:`write_rtde_csv` writes, by column name (up to the index):
+#: RTDE sends doubles; 1e-9 m and 1e-9 rad are 30 000 times finer than the arm's repeatability,
+#: timestamps to 1 µs, forces and torques to 1e-6 N and N·m.
+RTDE_DECIMALS = types.MappingProxyType(
+    {"timestamp": 6, "actual_q": 9, "actual_TCP_pose": 9, "actual_TCP_force": 6}
+)
+#: Decimal places of the numbers :func:`write_accuracy_csv` writes, by the column's unit: the
+#: robot's columns as the test script reads them from the controller (RTDE's doubles at 1e-9 m
+#: and rad, so 1e-6 mm and 1e-7° ≈ 1.7e-9 rad), the device's ``meas_*_mm`` (key ``"meas_mm"``)
+#: to 0.001 mm, a fifteenth of the tracker's noise.
+ACCURACY_DECIMALS = types.MappingProxyType({"mm": 6, "rad": 9, "deg": 7, "meas_mm": 3})
+#: Decimal places of every float :func:`write_sidecar` writes (1e-12 of its SI unit).
+SIDECAR_DECIMALS = 12
+
+_WRITERS = {"pendant": PENDANT_DECIMALS, "rtde": RTDE_DECIMALS, "accuracy": ACCURACY_DECIMALS}
 
 
-def _cell(value, column: str) -> str:
+def _decimals(column: str, kind: str) -> int:
+    if kind not in _WRITERS:
+        raise ValueError(f"kind: expected one of {', '.join(_WRITERS)}, got {kind!r}")
+    table = _WRITERS[kind]
+    if kind == "rtde":
+        key = column if column == RTDE_TIME_COLUMN else column.rsplit("_", 1)[0]
+    else:
+        key = column.rsplit("_", 1)[-1]
+        if kind == "accuracy" and column.startswith("meas_"):
+            key = "meas_" + key
+    if key not in table:
+        raise ValueError(
+            f"column {column!r}: no written precision for it in {kind} files "
+            f"(labkit.io.{kind.upper()}_DECIMALS knows {', '.join(table)})"
+        )
+    return table[key]
+
+
+def written_resolution(column: str, kind: str = "pendant") -> float:
+    """The step a writer rounds the numbers of ``column`` to, in the column's unit.
+
+    Parameters
+    ----------
+    column : str
+        A column name (``x_mm``, ``actual_q_3``, ``meas_y_mm`` ...).
+    kind : {"pendant", "rtde", "accuracy"}, optional
+        The writer: :func:`write_pendant_csv`, :func:`write_rtde_csv`, :func:`write_accuracy_csv`.
+
+    Returns
+    -------
+    float
+        ``10 ** -decimals`` (see the module docstring's table).
+
+    Raises
+    ------
+    ValueError
+        An unknown ``kind``, or a column that writer has no precision for.
+
+    Examples
+    --------
+    >>> written_resolution("x_mm"), written_resolution("rz_rad"), written_resolution("q1_deg")
+    (0.01, 0.0001, 0.01)
+    >>> written_resolution("actual_TCP_pose_0", "rtde"), written_resolution("meas_x_mm", "accuracy")
+    (1e-09, 0.001)
+    """
+    return 10.0 ** -_decimals(column, kind)
+
+
+def _cell(value, decimals: int) -> str:
     if isinstance(value, str):
         return value
-    unit = column.rsplit("_", 1)[-1]
-    s = f"{float(value):.{_DECIMALS.get(unit, 6)}f}"
+    s = f"{float(value):.{decimals}f}"
     return s[1:] if s.startswith("-") and float(s) == 0.0 else s
+
+
+def _write_table(path, table: pd.DataFrame, meta: Mapping, kind: str, sep: str) -> Path:
+    cols = [str(c) for c in table.columns]
+    decimals = [
+        None if table[c].map(lambda v: isinstance(v, str)).all() else _decimals(c, kind)
+        for c in table.columns
+    ]
+    lines = [sep.join(cols)]
+    for row in table.itertuples(index=False):
+        lines.append(sep.join(_cell(v, d) for v, d in zip(row, decimals, strict=True)))
+    write_sidecar(path, meta)
+    return _atomic_write_text(path, "\n".join(lines) + "\n")
 
 
 def write_pendant_csv(path, table: pd.DataFrame, meta: Mapping) -> Path:
@@ -810,8 +1059,9 @@ def write_pendant_csv(path, table: pd.DataFrame, meta: Mapping) -> Path:
     path : str or Path
         Target ``.csv``.
     table : DataFrame
-        Pendant-unit columns (see :func:`pendant_frame`); values are written with fixed decimals
-        (0.1 µm, 0.1 µrad, 1e-5°, 0.1 mN, 0.01 mN·m).
+        Pendant-unit columns (see :func:`pendant_frame`); numbers are written with the decimals
+        of :data:`PENDANT_DECIMALS`, as the pendant shows them (0.01 mm, 0.0001 rad, 0.01°,
+        0.01 N, 0.001 N·m).
     meta : mapping
         The sidecar content.
 
@@ -819,13 +1069,13 @@ def write_pendant_csv(path, table: pd.DataFrame, meta: Mapping) -> Path:
     -------
     Path
         The CSV written.
+
+    Raises
+    ------
+    ValueError
+        A numeric column whose unit has no stated precision.
     """
-    cols = list(table.columns)
-    lines = [",".join(cols)]
-    for row in table.itertuples(index=False):
-        lines.append(",".join(_cell(v, c) for v, c in zip(row, cols, strict=True)))
-    write_sidecar(path, meta)
-    return _atomic_write_text(path, "\n".join(lines) + "\n")
+    return _write_table(path, table, meta, "pendant", ",")
 
 
 def write_rtde_csv(path, stream: pd.DataFrame, meta: Mapping) -> Path:
@@ -835,19 +1085,20 @@ def write_rtde_csv(path, stream: pd.DataFrame, meta: Mapping) -> Path:
     ----------
     path : str or Path
     stream : DataFrame
-        ``timestamp``, ``actual_q_*``, ``actual_TCP_pose_*`` (and ``actual_TCP_force_*``).
+        ``timestamp``, ``actual_q_*``, ``actual_TCP_pose_*`` (and ``actual_TCP_force_*``),
+        written with the decimals of :data:`RTDE_DECIMALS` (1 µs, 1e-9 rad, 1e-9 m, 1e-6 N).
     meta : mapping
 
     Returns
     -------
     Path
+
+    Raises
+    ------
+    ValueError
+        A column with no stated precision.
     """
-    cols = list(stream.columns)
-    x = stream.to_numpy(dtype=np.float64)
-    lines = [" ".join(cols)]
-    lines += [" ".join(f"{v:.12g}" for v in row) for row in x + 0.0]
-    write_sidecar(path, meta)
-    return _atomic_write_text(path, "\n".join(lines) + "\n")
+    return _write_table(path, stream.astype(np.float64), meta, "rtde", " ")
 
 
 # --------------------------------------------------------------------------------------------
@@ -858,7 +1109,8 @@ def write_rtde_csv(path, stream: pd.DataFrame, meta: Mapping) -> Path:
 def load_ros_pose_wrench(pose_file, wrench_file) -> pd.DataFrame:
     """Load paired pose and wrench text files as ROS message recorders write them.
 
-    The layout of ``leledeyuan00/Gravity-Compensation-F-T-sensor`` (in ``shared/refdata``): one
+    The layout of ``leledeyuan00/Gravity-Compensation-F-T-sensor`` (shipped in
+    ``data/real/ft_sensor_leledeyuan00/``, :func:`real_data_path`): one
     comma-separated row per static pose; pose rows ``x, y, z, qx, qy, qz, qw`` (position [m],
     quaternion scalar-last, of the sensor in the robot base frame), wrench rows
     ``fx, fy, fz, tx, ty, tz`` [N, N·m].
@@ -874,8 +1126,10 @@ def load_ros_pose_wrench(pose_file, wrench_file) -> pd.DataFrame:
         ``fx_N .. tz_Nm``.
     """
     tables = []
-    for path, n, names in ((pose_file, 7, ("x", "y", "z", "qx", "qy", "qz", "qw")),
-                           (wrench_file, 6, WRENCH_COLUMNS)):
+    for path, n, names in (
+        (pose_file, 7, ("x", "y", "z", "qx", "qy", "qz", "qw")),
+        (wrench_file, 6, WRENCH_COLUMNS),
+    ):
         path = Path(path)
         if not path.is_file():
             raise RecordingError(path, "file not found")
@@ -885,22 +1139,39 @@ def load_ros_pose_wrench(pose_file, wrench_file) -> pd.DataFrame:
         for r, (line_no, line) in enumerate(rows):
             cells = [c.strip() for c in line.split(",")]
             if len(cells) != n:
-                raise RecordingError(path, f"expected {n} comma-separated numbers, got "
-                                           f"{len(cells)}", row=r + 1, line=line_no)
+                raise RecordingError(
+                    path,
+                    f"expected {n} comma-separated numbers, got {len(cells)}",
+                    row=r + 1,
+                    line=line_no,
+                )
             for j, cell in enumerate(cells):
                 try:
                     vals[r, j] = float(cell)
                 except ValueError:
-                    raise RecordingError(path, f"expected a number, got {cell!r}", row=r + 1,
-                                         column=names[j], line=line_no) from None
+                    raise RecordingError(
+                        path,
+                        f"expected a number, got {cell!r}",
+                        row=r + 1,
+                        column=names[j],
+                        line=line_no,
+                    ) from None
                 if not np.isfinite(vals[r, j]):
-                    raise RecordingError(path, f"expected a finite number, got {cell!r}",
-                                         row=r + 1, column=names[j], line=line_no)
+                    raise RecordingError(
+                        path,
+                        f"expected a finite number, got {cell!r}",
+                        row=r + 1,
+                        column=names[j],
+                        line=line_no,
+                    )
         tables.append(vals)
     pose, wrench = tables
     if len(pose) != len(wrench):
-        raise RecordingError(wrench_file, f"expected one wrench per pose ({len(pose)} poses in "
-                                          f"{Path(pose_file).name}), got {len(wrench)} rows")
+        raise RecordingError(
+            wrench_file,
+            f"expected one wrench per pose ({len(pose)} poses in "
+            f"{Path(pose_file).name}), got {len(wrench)} rows",
+        )
     rv = rotvec_from_matrix(matrix_from_quat_xyzw(pose[:, 3:]))
     df = pd.DataFrame(np.concatenate([pose[:, :3], rv], 1), columns=list(POSE_COLUMNS))
     df[["qx", "qy", "qz", "qw"]] = pose[:, 3:]
@@ -909,15 +1180,16 @@ def load_ros_pose_wrench(pose_file, wrench_file) -> pd.DataFrame:
 
 
 # --------------------------------------------------------------------------------------------
-# the shipped sessions (data/) and the public reference data (../shared/refdata)
+# the shipped sessions (data/) and the real datasets (data/real/)
 # --------------------------------------------------------------------------------------------
 
 
 def _session_files(directory) -> list[Path]:
     directory = Path(directory)
     if not directory.is_dir():
-        raise ValueError(f"directory: expected a folder of recordings, got {str(directory)!r} "
-                         f"(not found)")
+        raise ValueError(
+            f"directory: expected a folder of recordings, got {str(directory)!r} (not found)"
+        )
     return sorted(p for p in directory.glob("*.csv") if sidecar_path(p).is_file())
 
 
@@ -951,15 +1223,23 @@ def list_sessions(procedure: str | None = None, *, directory=DATA_DIR) -> pd.Dat
     ['tcp_good', 'tcp_good_rtde', 'tcp_poor']
     """
     if procedure is not None and procedure not in _PROCEDURES:
-        raise ValueError(f"procedure: expected one of {', '.join(_PROCEDURES)} or None, got "
-                         f"{procedure!r}")
+        raise ValueError(
+            f"procedure: expected one of {', '.join(_PROCEDURES)} or None, got {procedure!r}"
+        )
     rows = []
     for path in _session_files(directory):
         meta = read_sidecar(path)
         if procedure is None or meta["procedure"] == procedure:
-            rows.append({"name": path.stem, "procedure": meta["procedure"],
-                         "format": meta["format"], "simulated": bool(meta["simulated"]),
-                         "description": str(meta.get("description", "")), "path": path})
+            rows.append(
+                {
+                    "name": path.stem,
+                    "procedure": meta["procedure"],
+                    "format": meta["format"],
+                    "simulated": bool(meta["simulated"]),
+                    "description": str(meta.get("description", "")),
+                    "path": path,
+                }
+            )
     cols = ["name", "procedure", "format", "simulated", "description", "path"]
     return pd.DataFrame(rows, columns=cols)
 
@@ -1012,72 +1292,68 @@ def load_session(name: str, *, directory=DATA_DIR) -> Recording:
     return load_recording(session_path(name, directory=directory))
 
 
-def refdata_dir() -> Path | None:
-    """The public reference data folder (``shared/refdata``), or None when it is not there.
+def real_data_path(*parts: str) -> Path:
+    """A folder or file of the real datasets shipped in ``data/real/`` (:data:`REAL_DATA_DIR`).
 
-    Looked up in this order:
-
-    1. the folder named by the environment variable ``LABKIT_REFDATA`` (:data:`REFDATA_ENV`),
-       when it is set and not empty -- None if that folder does not exist;
-    2. ``../shared/refdata`` relative to the project root (the folder holding ``labkit/`` and
-       ``data/``), where the project's tests and workbooks expect it.
-
-    The reference data is not shipped with labkit (see its README for provenance); code that
-    uses it must do something sensible when this returns None.
-
-    Returns
-    -------
-    Path or None
-
-    Examples
-    --------
-    >>> import os
-    >>> old = os.environ.get(REFDATA_ENV)
-    >>> os.environ[REFDATA_ENV] = "/no/such/folder"
-    >>> refdata_dir() is None
-    True
-    >>> _ = os.environ.pop(REFDATA_ENV) if old is None else os.environ.update({REFDATA_ENV: old})
-    """
-    env = os.environ.get(REFDATA_ENV, "").strip()
-    path = Path(env).expanduser() if env else DATA_DIR.parent.parent / "shared" / "refdata"
-    return path.resolve() if path.is_dir() else None
-
-
-def refdata_path(*parts: str) -> Path | None:
-    """A file or folder inside the reference data (:func:`refdata_dir`), or None when absent.
+    The folders (``data/real/README.md`` describes them; each has a ``PROVENANCE.md``):
+    ``ur5e_weijieyong`` (18 teach-pendant readings of a real UR5e and its ``calibration.conf``),
+    ``ft_sensor_leledeyuan00`` (seven static force/torque poses and the author's fit) and
+    ``factory_calibrations`` (ur_calibration YAML files of real arms, one of them broken).
 
     Parameters
     ----------
     *parts : str
-        Path components relative to the reference data folder, e.g.
-        ``("datasets", "leledeyuan00__Gravity-Compensation-F-T-sensor")``.
+        Path components below :data:`REAL_DATA_DIR`, e.g. ``("ur5e_weijieyong",
+        "calibration.conf")``; none gives the folder itself.
 
     Returns
     -------
-    Path or None
-        None when the reference data or the entry is missing.
+    Path
+        The existing folder or file.
 
     Raises
     ------
+    TypeError
+        A component that is not a string.
     ValueError
-        An absolute component or one that leaves the folder (``..``).
+        An empty or absolute component, one that leaves the folder (``..``), or a name that does
+        not exist there (the message lists the names that do).
+
+    Examples
+    --------
+    >>> real_data_path("ur5e_weijieyong", "joint-eef-data.csv").name
+    'joint-eef-data.csv'
+    >>> sorted(p.name for p in real_data_path().iterdir() if p.is_dir())
+    ['factory_calibrations', 'ft_sensor_leledeyuan00', 'ur5e_weijieyong']
+    >>> real_data_path("ur5e")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: parts: expected one of README.md, ..., ur5e_weijieyong in real/, got 'ur5e'
     """
+    names = []
     for part in parts:
         if not isinstance(part, str):
             raise TypeError(f"parts: expected str components, got {type(part).__name__}")
-        if Path(part).is_absolute() or ".." in Path(part).parts:
-            raise ValueError(f"parts: expected components relative to the reference data "
-                             f"folder, got {part!r}")
-    root = refdata_dir()
-    if root is None:
-        return None
-    path = root.joinpath(*parts)
-    return path if path.exists() else None
+        if not part.strip() or Path(part).is_absolute() or ".." in Path(part).parts:
+            raise ValueError(
+                f"parts: expected names relative to the real data folder, got {part!r}"
+            )
+        names.extend(Path(part).parts)
+    path = REAL_DATA_DIR
+    for k, name in enumerate(names):
+        where = "/".join(("real", *names[:k])) + "/"
+        if not path.is_dir():
+            raise ValueError(f"parts: {where[:-1]} is a file, not a folder; got {name!r} below it")
+        there = sorted(p.name for p in path.iterdir() if not p.name.startswith("."))
+        if name not in there:
+            raise ValueError(f"parts: expected one of {', '.join(there)} in {where}, got {name!r}")
+        path = path / name
+    return path
 
 
 # ---- chapter 06: Accuracy ----
 # Accuracy sessions (commanded vs measured points; labkit.datasets.simulate_accuracy_session writes
-# them) and teach-pendant exports in the form of the real UR5e dataset in shared/refdata. The
+# them) and teach-pendant exports in the form of the real UR5e dataset in data/real/. The
 # procedure "accuracy" is part of the sidecar schema, and load_recording (at the end of this block)
 # hands such files to load_accuracy and everything else to the calibration loader above.
 #
@@ -1095,8 +1371,14 @@ def refdata_path(*parts: str) -> Path | None:
 
 ACCURACY_KINDS = ("fiducial", "grid", "repeat")
 ACCURACY_LABEL_COLUMNS = ("kind", "point", "cycle")
-ACCURACY_CMD_COLUMNS = ("cmd_x_mm", "cmd_y_mm", "cmd_z_mm", "cmd_rx_rad", "cmd_ry_rad",
-                        "cmd_rz_rad")
+ACCURACY_CMD_COLUMNS = (
+    "cmd_x_mm",
+    "cmd_y_mm",
+    "cmd_z_mm",
+    "cmd_rx_rad",
+    "cmd_ry_rad",
+    "cmd_rz_rad",
+)
 ACCURACY_MEAS_COLUMNS = ("meas_x_mm", "meas_y_mm", "meas_z_mm")
 #: SI columns of :func:`load_accuracy_csv` besides :data:`POSE_COLUMNS` and :data:`JOINT_COLUMNS`.
 ACCURACY_CMD_SI = ("cmd_x_m", "cmd_y_m", "cmd_z_m", "cmd_rx_rad", "cmd_ry_rad", "cmd_rz_rad")
@@ -1116,6 +1398,7 @@ __all__ += [
     "AccuracyRecording",
     "load_accuracy_csv",
     "load_accuracy",
+    "write_accuracy_csv",
     "load_pendant_export",
 ]
 
@@ -1130,10 +1413,10 @@ def _optional_numbers(path, df: pd.DataFrame, columns, need: np.ndarray) -> np.n
         if bad.any():
             r = int(np.argmax(bad))
             cell = text.iloc[r]
-            what = ("an empty cell" if cell == "" else "NaN" if cell.lower() == "nan"
-                    else f"{cell!r}")
-            raise RecordingError(path, f"expected a finite number, got {what}", row=r + 1,
-                                 column=c)
+            what = (
+                "an empty cell" if cell == "" else "NaN" if cell.lower() == "nan" else f"{cell!r}"
+            )
+            raise RecordingError(path, f"expected a finite number, got {what}", row=r + 1, column=c)
         out[:, j] = vals
     return out
 
@@ -1143,8 +1426,12 @@ def _integers(path, df: pd.DataFrame, column: str, lowest: int) -> np.ndarray:
     bad = (x != np.round(x)) | (x < lowest)
     if bad.any():
         r = int(np.argmax(bad))
-        raise RecordingError(path, f"expected an integer >= {lowest}, got {df[column].iloc[r]!r}",
-                             row=r + 1, column=column)
+        raise RecordingError(
+            path,
+            f"expected an integer >= {lowest}, got {df[column].iloc[r]!r}",
+            row=r + 1,
+            column=column,
+        )
     return x.astype(np.int64)
 
 
@@ -1173,16 +1460,24 @@ def load_accuracy_csv(path, *, extra: str = "error") -> pd.DataFrame:
         column, metres in a millimetre column.
     """
     df = _read_table(path)
-    robot = (ACCURACY_CMD_COLUMNS[3:] + PENDANT_POSITION_COLUMNS + PENDANT_ROTVEC_RAD_COLUMNS
-             + PENDANT_JOINT_COLUMNS)
+    robot = (
+        ACCURACY_CMD_COLUMNS[3:]
+        + PENDANT_POSITION_COLUMNS
+        + PENDANT_ROTVEC_RAD_COLUMNS
+        + PENDANT_JOINT_COLUMNS
+    )
     required = ACCURACY_LABEL_COLUMNS + ACCURACY_CMD_COLUMNS + ACCURACY_MEAS_COLUMNS + robot[3:]
     _check_columns(path, df, required, [], extra)
     kind = df["kind"].astype(str).str.strip()
     unknown = ~kind.isin(ACCURACY_KINDS)
     if unknown.any():
         r = int(np.argmax(unknown.to_numpy()))
-        raise RecordingError(path, f"expected one of {', '.join(ACCURACY_KINDS)}, got "
-                                   f"{kind.iloc[r]!r}", row=r + 1, column="kind")
+        raise RecordingError(
+            path,
+            f"expected one of {', '.join(ACCURACY_KINDS)}, got {kind.iloc[r]!r}",
+            row=r + 1,
+            column="kind",
+        )
     need = (kind != "fiducial").to_numpy()
     point = _integers(path, df, "point", 0)
     cycle = _integers(path, df, "cycle", 1)
@@ -1194,16 +1489,24 @@ def load_accuracy_csv(path, *, extra: str = "error") -> pd.DataFrame:
     for rv, cols in ((cmd_r, ACCURACY_CMD_COLUMNS[3:]), (rep[:, 3:], PENDANT_ROTVEC_RAD_COLUMNS)):
         _check_rotvec(path, np.nan_to_num(rv), cols, 2 * np.pi, "rad")
     _check_joints(path, np.nan_to_num(q), PENDANT_JOINT_COLUMNS, 360.0, "deg")
-    for xyz, cols in ((cmd_p[need], ACCURACY_CMD_COLUMNS[:3]),
-                      (rep[need, :3], PENDANT_POSITION_COLUMNS)):
+    for xyz, cols in (
+        (cmd_p[need], ACCURACY_CMD_COLUMNS[:3]),
+        (rep[need, :3], PENDANT_POSITION_COLUMNS),
+    ):
         dist = np.linalg.norm(xyz, axis=1)
         if len(dist) and dist.max() < _MAX_POSITION_M:
-            raise RecordingError(path, f"every robot position is within {_MAX_POSITION_M:g} mm "
-                                       f"of the base origin; the values look like metres -- "
-                                       f"these columns take millimetres", column=cols[0])
+            raise RecordingError(
+                path,
+                f"every robot position is within {_MAX_POSITION_M:g} mm "
+                f"of the base origin; the values look like metres -- "
+                f"these columns take millimetres",
+                column=cols[0],
+            )
     out = pd.DataFrame({"kind": kind.to_numpy(dtype=object), "point": point, "cycle": cycle})
-    si = np.concatenate([cmd_p / 1000.0, cmd_r, rep[:, :3] / 1000.0, rep[:, 3:],
-                         np.deg2rad(q), meas / 1000.0], axis=1)
+    si = np.concatenate(
+        [cmd_p / 1000.0, cmd_r, rep[:, :3] / 1000.0, rep[:, 3:], np.deg2rad(q), meas / 1000.0],
+        axis=1,
+    )
     names = list(ACCURACY_CMD_SI + POSE_COLUMNS + JOINT_COLUMNS + ACCURACY_MEAS_SI)
     return pd.concat([out, pd.DataFrame(si, columns=names)], axis=1)
 
@@ -1257,9 +1560,13 @@ class AccuracyRecording(Recording):
             a.setflags(write=False)
             return a
 
-        return AccuracyPoints(p_cmd=arr(ACCURACY_CMD_SI[:3]), p_meas=arr(ACCURACY_MEAS_SI),
-                              q=arr(JOINT_COLUMNS), tcp_poses=arr(POSE_COLUMNS),
-                              cmd_poses=arr(ACCURACY_CMD_SI))
+        return AccuracyPoints(
+            p_cmd=arr(ACCURACY_CMD_SI[:3]),
+            p_meas=arr(ACCURACY_MEAS_SI),
+            q=arr(JOINT_COLUMNS),
+            tcp_poses=arr(POSE_COLUMNS),
+            cmd_poses=arr(ACCURACY_CMD_SI),
+        )
 
     def _layout(self, kind: str) -> tuple[pd.DataFrame, tuple]:
         """The rows of ``kind`` in array order, and the array shape they fill."""
@@ -1276,17 +1583,26 @@ class AccuracyRecording(Recording):
             try:
                 R, C = (int(v) for v in sheet["shape"])
             except (KeyError, TypeError, ValueError):
-                raise RecordingError(sidecar_path(self.path), "expected [rows, cols] for a "
-                                     "session with grid rows", key="sheet.shape") from None
+                raise RecordingError(
+                    sidecar_path(self.path),
+                    "expected [rows, cols] for a session with grid rows",
+                    key="sheet.shape",
+                ) from None
             if sorted(idx.tolist()) != list(range(R * C)):
-                raise RecordingError(self.path, f"expected grid points 0..{R * C - 1} once each "
-                                                f"(sheet.shape {R} x {C})", column="point")
+                raise RecordingError(
+                    self.path,
+                    f"expected grid points 0..{R * C - 1} once each (sheet.shape {R} x {C})",
+                    column="point",
+                )
             return rows.iloc[np.argsort(idx, kind="stable")], (R, C)
         pts, counts = np.unique(idx, return_counts=True)
         if not np.all(counts == counts[0]):
             visits = dict(zip(pts.tolist(), counts.tolist(), strict=True))
-            raise RecordingError(self.path, f"expected the same number of visits of every pose, "
-                                            f"got {visits}", column="point")
+            raise RecordingError(
+                self.path,
+                f"expected the same number of visits of every pose, got {visits}",
+                column="point",
+            )
         order = np.lexsort((rows["cycle"].to_numpy(), idx))
         return rows.iloc[order], (len(pts), int(counts[0]))
 
@@ -1315,9 +1631,12 @@ class AccuracyRecording(Recording):
         gt = self.ground_truth or {}
         p = np.asarray(gt.get("p_base_true_m", []), dtype=np.float64)
         if p.shape != (len(self.poses), 3):
-            raise RecordingError(sidecar_path(self.path), f"expected {len(self.poses)} points "
-                                 f"(one per row) in a simulated session, got shape {p.shape}",
-                                 key="ground_truth.p_base_true_m")
+            raise RecordingError(
+                sidecar_path(self.path),
+                f"expected {len(self.poses)} points "
+                f"(one per row) in a simulated session, got shape {p.shape}",
+                key="ground_truth.p_base_true_m",
+            )
         out = p[rows.index.to_numpy()].reshape(shape + (3,))
         out.setflags(write=False)
         return out
@@ -1330,12 +1649,14 @@ class AccuracyRecording(Recording):
         full = self._points(*self._layout("repeat"))
         pc, cp = full.p_cmd[:, 0].copy(), full.cmd_poses[:, 0].copy()
         if not np.allclose(full.p_cmd, pc[:, None], atol=1e-9, rtol=0):
-            raise RecordingError(self.path, "expected one commanded position per repeat pose",
-                                 column="cmd_x_mm")
+            raise RecordingError(
+                self.path, "expected one commanded position per repeat pose", column="cmd_x_mm"
+            )
         for a in (pc, cp):
             a.setflags(write=False)
-        return AccuracyPoints(p_cmd=pc, p_meas=full.p_meas, q=full.q, tcp_poses=full.tcp_poses,
-                              cmd_poses=cp)
+        return AccuracyPoints(
+            p_cmd=pc, p_meas=full.p_meas, q=full.q, tcp_poses=full.tcp_poses, cmd_poses=cp
+        )
 
     def factory_calibration(self, nominal=None):
         """The controller's calibrated model from the sidecar's ``robot_calibration`` deltas.
@@ -1348,19 +1669,23 @@ class AccuracyRecording(Recording):
         Returns
         -------
         RobotModel
-            :func:`labkit.robots.model_from_dh_deltas` of the four delta lists.
+            :func:`labkit.factory_calibration.model_from_dh_deltas` of the four delta lists.
         """
-        from .robots import model_from_dh_deltas
+        from .factory_calibration import model_from_dh_deltas
 
         cal = self.meta.get("robot_calibration")
         keys = ("delta_theta", "delta_a", "delta_d", "delta_alpha")
         if not isinstance(cal, Mapping) or any(k not in cal for k in keys):
-            raise RecordingError(sidecar_path(self.path),
-                                 f"expected a mapping with {', '.join(keys)}",
-                                 key="robot_calibration")
-        return model_from_dh_deltas(*(cal[k] for k in keys),
-                                    nominal if nominal is not None else self.meta["robot"],
-                                    source=f"{self.path.name} (sidecar robot_calibration)")
+            raise RecordingError(
+                sidecar_path(self.path),
+                f"expected a mapping with {', '.join(keys)}",
+                key="robot_calibration",
+            )
+        return model_from_dh_deltas(
+            *(cal[k] for k in keys),
+            nominal if nominal is not None else self.meta["robot"],
+            source=f"{self.path.name} (sidecar robot_calibration)",
+        )
 
 
 def load_accuracy(path, *, extra: str = "error") -> AccuracyRecording:
@@ -1392,10 +1717,43 @@ def load_accuracy(path, *, extra: str = "error") -> AccuracyRecording:
         raise RecordingError(path, "file not found")
     meta = read_sidecar(path)
     if meta["procedure"] != "accuracy":
-        raise RecordingError(sidecar_path(path), f"expected procedure 'accuracy', got "
-                                                 f"{meta['procedure']!r}", key="procedure")
-    return AccuracyRecording(path=path, meta=meta, poses=load_accuracy_csv(path, extra=extra),
-                             stream=None)
+        raise RecordingError(
+            sidecar_path(path),
+            f"expected procedure 'accuracy', got {meta['procedure']!r}",
+            key="procedure",
+        )
+    return AccuracyRecording(
+        path=path, meta=meta, poses=load_accuracy_csv(path, extra=extra), stream=None
+    )
+
+
+def write_accuracy_csv(path, table: pd.DataFrame, meta: Mapping) -> Path:
+    """Write an accuracy session (pendant units) and its sidecar atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Target ``.csv``.
+    table : DataFrame
+        The columns :func:`load_accuracy_csv` reads, in pendant units; labels (``kind``) and
+        indices (``point``, ``cycle``) as text, the robot cells of fiducial rows as ``""``.
+        Numbers are written with the decimals of :data:`ACCURACY_DECIMALS`: the robot's columns
+        as the controller reports them to the test script (1e-6 mm, 1e-9 rad, 1e-7°), the
+        device's ``meas_*_mm`` to 0.001 mm.
+    meta : mapping
+        The sidecar content (``procedure: "accuracy"``).
+
+    Returns
+    -------
+    Path
+        The CSV written.
+
+    Raises
+    ------
+    ValueError
+        A numeric column whose unit has no stated precision.
+    """
+    return _write_table(path, table, meta, "accuracy", ",")
 
 
 def _export_column(name: str):
@@ -1412,8 +1770,8 @@ def _export_column(name: str):
 def load_pendant_export(path, *, extra: str = "error") -> pd.DataFrame:
     """Load teach-pendant readings exported as ``Base (°), ..., X (mm), ..., RX (rad), ...``.
 
-    The layout of the 18 real UR5e readings in shared/refdata
-    (``datasets/weijieyong__UR_kinematics_calib/joint-eef-data.csv``): a header of quoted names
+    The layout of the 18 real UR5e readings shipped with labkit
+    (``real_data_path("ur5e_weijieyong", "joint-eef-data.csv")``): a header of quoted names
     with units in parentheses, then one comma-separated row per reading. Joints may be in ° (or
     ``deg``) or ``rad``, positions in ``mm`` or ``m``, the rotation vector in ``rad`` or °; the
     columns may come in any order.
@@ -1450,37 +1808,50 @@ def load_pendant_export(path, *, extra: str = "error") -> pd.DataFrame:
         raise ValueError(f"extra: expected 'error' or 'ignore', got {extra!r}")
     df = _read_table(path)
     wanted = {j.lower(): (k, ("deg", "rad")) for k, j in enumerate(PENDANT_EXPORT_JOINTS)}
-    wanted.update({a.lower(): (6 + k, ("mm", "m") if k < 3 else ("rad", "deg"))
-                   for k, a in enumerate(PENDANT_EXPORT_POSE)})
+    wanted.update(
+        {
+            a.lower(): (6 + k, ("mm", "m") if k < 3 else ("rad", "deg"))
+            for k, a in enumerate(PENDANT_EXPORT_POSE)
+        }
+    )
     found: dict[int, tuple[str, str]] = {}
     for c in df.columns:
         parsed = _export_column(c)
         if parsed is None or parsed[0] not in wanted:
             if extra == "error":
-                raise RecordingError(path, "unexpected column (expected the pendant's "
-                                           "'Base (°)' .. 'Wrist 3 (°)', 'X (mm)' .. 'RZ (rad)')",
-                                     column=c)
+                raise RecordingError(
+                    path,
+                    "unexpected column (expected the pendant's "
+                    "'Base (°)' .. 'Wrist 3 (°)', 'X (mm)' .. 'RZ (rad)')",
+                    column=c,
+                )
             continue
         label, unit = parsed
         k, units = wanted[label]
         if unit not in units:
-            raise RecordingError(path, f"unit {unit!r}: expected one of {', '.join(units)}",
-                                 column=c)
+            raise RecordingError(
+                path, f"unit {unit!r}: expected one of {', '.join(units)}", column=c
+            )
         if k in found:
             raise RecordingError(path, f"appears twice (also as {found[k][0]!r})", column=c)
         found[k] = (c, unit)
     names = [f"{j} (°)" for j in PENDANT_EXPORT_JOINTS] + [
-        f"{a} ({'mm' if k < 3 else 'rad'})" for k, a in enumerate(PENDANT_EXPORT_POSE)]
+        f"{a} ({'mm' if k < 3 else 'rad'})" for k, a in enumerate(PENDANT_EXPORT_POSE)
+    ]
     for k in range(12):
         if k not in found:
-            raise RecordingError(path, f"missing (line 1 has: {', '.join(df.columns)})",
-                                 column=names[k])
+            raise RecordingError(
+                path, f"missing (line 1 has: {', '.join(df.columns)})", column=names[k]
+            )
     cols = [found[k][0] for k in range(12)]
     units = [found[k][1] for k in range(12)]
     for group in (range(6), range(6, 9), range(9, 12)):
         if len({units[k] for k in group}) > 1:
-            raise RecordingError(path, "expected one unit for all six joints, one for x, y, z and "
-                                       "one for rx, ry, rz", column=cols[group[-1]])
+            raise RecordingError(
+                path,
+                "expected one unit for all six joints, one for x, y, z and one for rx, ry, rz",
+                column=cols[group[-1]],
+            )
     qu, pu, ru = units[0], units[6], units[9]
     x = _numbers(path, df, cols)
     q, xyz, rv = x[:, :6], x[:, 6:9], x[:, 9:]
@@ -1489,19 +1860,28 @@ def load_pendant_export(path, *, extra: str = "error") -> pd.DataFrame:
     dist = np.linalg.norm(xyz, axis=1)
     if pu == "mm" and dist.max() < _MAX_POSITION_M:
         r = int(np.argmax(dist))
-        raise RecordingError(path, f"every position is within {_MAX_POSITION_M:g} mm of the base "
-                                   "origin; the values look like metres", row=r + 1,
-                             column=cols[6])
+        raise RecordingError(
+            path,
+            f"every position is within {_MAX_POSITION_M:g} mm of the base "
+            "origin; the values look like metres",
+            row=r + 1,
+            column=cols[6],
+        )
     if pu == "m" and (dist > _MAX_POSITION_M).any():
         r = int(np.argmax(dist > _MAX_POSITION_M))
-        raise RecordingError(path, f"position {dist[r]:.6g} m from the base is beyond any UR "
-                                   "arm's reach; the values look like millimetres", row=r + 1,
-                             column=cols[6])
+        raise RecordingError(
+            path,
+            f"position {dist[r]:.6g} m from the base is beyond any UR "
+            "arm's reach; the values look like millimetres",
+            row=r + 1,
+            column=cols[6],
+        )
     q = np.deg2rad(q) if qu == "deg" else q
     rv = np.deg2rad(rv) if ru == "deg" else rv
     xyz = xyz / 1000.0 if pu == "mm" else xyz
-    return pd.DataFrame(np.concatenate([q, xyz, rv], axis=1),
-                        columns=list(JOINT_COLUMNS + POSE_COLUMNS))
+    return pd.DataFrame(
+        np.concatenate([q, xyz, rv], axis=1), columns=list(JOINT_COLUMNS + POSE_COLUMNS)
+    )
 
 
 def load_recording(path, *, extra: str = "error") -> Recording:
@@ -1536,3 +1916,193 @@ def load_recording(path, *, extra: str = "error") -> Recording:
     if p.is_file() and sidecar_path(p).is_file() and read_sidecar(p)["procedure"] == "accuracy":
         return load_accuracy(p, extra=extra)
     return _load_calibration_recording(path, extra=extra)
+
+
+# ---- factory calibration files ----
+# The two public forms of a UR arm's own kinematic calibration, read as numbers (no kinematics:
+# labkit.factory_calibration turns them into RobotModels and checks them):
+#   calibration.conf     the controller's INI file; delta_theta, delta_a, delta_d, delta_alpha
+#                        [rad, m, m, rad] as lists [v1, ..., v6], under [mounting]
+#   ur_calibration YAML  the ROS drivers' my_robot_calibration.yaml; a top-level "kinematics"
+#                        mapping with x, y, z [m], roll, pitch, yaw [rad] per joint
+#                        (CALIBRATION_LINKS) and an optional "hash"
+
+#: Joint entries of an ur_calibration YAML file, base to flange.
+CALIBRATION_LINKS = ("shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3")
+#: The delta lists of a controller ``calibration.conf`` [rad, m, m, rad].
+CALIBRATION_DELTA_KEYS = ("delta_theta", "delta_a", "delta_d", "delta_alpha")
+_XYZ_RPY = ("x", "y", "z", "roll", "pitch", "yaw")
+
+__all__ += [
+    "CALIBRATION_LINKS",
+    "CALIBRATION_DELTA_KEYS",
+    "FactoryCalibrationFile",
+    "read_factory_calibration",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class FactoryCalibrationFile:
+    """The numbers of a factory-calibration file, as written (:func:`read_factory_calibration`).
+
+    Attributes
+    ----------
+    path : Path
+        The file.
+    form : {"conf", "yaml"}
+        A controller ``calibration.conf`` or an ur_calibration YAML file.
+    deltas : mapping str -> ndarray, shape (6,)
+        ``"conf"``: ``delta_theta, delta_a, delta_d, delta_alpha`` [rad, m, m, rad]
+        (:data:`CALIBRATION_DELTA_KEYS`, read-only arrays); empty for ``"yaml"``.
+    section, status : str
+        ``"conf"``: the section holding the deltas and its ``calibration_status`` (``""`` when
+        absent); ``""`` for ``"yaml"``.
+    xyz_rpy : ndarray, shape (6, 6), or None
+        ``"yaml"``: one row x, y, z [m], roll, pitch, yaw [rad] per joint of
+        :data:`CALIBRATION_LINKS` (read-only); ``None`` for ``"conf"``.
+    hash : str
+        ``"yaml"``: the file's ``hash`` entry (``""`` when absent).
+    """
+
+    path: Path
+    form: str
+    deltas: types.MappingProxyType
+    section: str = ""
+    status: str = ""
+    xyz_rpy: np.ndarray | None = None
+    hash: str = ""
+
+
+def _finite_numbers(path, vals, what: str, raw) -> np.ndarray:
+    arr = np.array(vals, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        raise RecordingError(path, f"{what}: expected finite numbers, got {raw!r}")
+    arr.setflags(write=False)
+    return arr
+
+
+def _read_calibration_conf(path: Path, text: str) -> FactoryCalibrationFile:
+    import configparser
+
+    cp = configparser.ConfigParser(
+        inline_comment_prefixes=("#", ";"), interpolation=None, strict=False
+    )
+    try:
+        cp.read_string(text, source=str(path))
+    except configparser.Error as exc:
+        raise RecordingError(path, f"expected an INI-style calibration.conf, got: {exc}") from None
+    keys = CALIBRATION_DELTA_KEYS
+    for sec in cp.sections():
+        if not all(k in cp[sec] for k in keys):
+            continue
+        deltas = {}
+        for k in keys:
+            raw = cp[sec][k].strip()
+            if not (raw.startswith("[") and raw.endswith("]")):
+                raise RecordingError(path, f"{k}: expected a list [v1, ..., v6], got {raw!r}")
+            try:
+                vals = [float(v) for v in raw[1:-1].split(",") if v.strip()]
+            except ValueError:
+                raise RecordingError(path, f"{k}: expected numbers, got {raw!r}") from None
+            if len(vals) != 6:
+                raise RecordingError(path, f"{k}: expected 6 values, got {len(vals)}")
+            deltas[k] = _finite_numbers(path, vals, k, raw)
+        status = cp[sec].get("calibration_status", "").strip()
+        return FactoryCalibrationFile(
+            path, "conf", types.MappingProxyType(deltas), section=sec, status=status
+        )
+    raise RecordingError(
+        path,
+        f"expected a section with {', '.join(keys)} (the controller's calibration.conf has "
+        f"them under [mounting]), found sections {cp.sections()}",
+    )
+
+
+def _read_ur_calibration_yaml(path: Path, text: str) -> FactoryCalibrationFile:
+    import yaml  # PyYAML; safe_load builds plain mappings and lists, never objects
+
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise RecordingError(path, f"expected YAML, got a parse error: {exc}") from None
+    kin = doc.get("kinematics") if isinstance(doc, dict) else None
+    if not isinstance(kin, dict):
+        raise RecordingError(
+            path,
+            "expected a top-level 'kinematics' mapping (ur_calibration output), got "
+            f"{type(doc).__name__}",
+        )
+    rows = []
+    for link in CALIBRATION_LINKS:
+        entry = kin.get(link)
+        if not isinstance(entry, dict):
+            raise RecordingError(
+                path,
+                f"kinematics.{link}: expected a mapping with x, y, z, roll, pitch, yaw, got "
+                f"{entry!r}",
+            )
+        try:
+            row = [float(entry[k]) for k in _XYZ_RPY]
+        except (KeyError, TypeError, ValueError):
+            raise RecordingError(
+                path,
+                f"kinematics.{link}: expected numbers x, y, z, roll, pitch, yaw, got {entry!r}",
+            ) from None
+        rows.append(_finite_numbers(path, row, f"kinematics.{link}", entry))
+    return FactoryCalibrationFile(
+        path,
+        "yaml",
+        types.MappingProxyType({}),
+        xyz_rpy=_finite_numbers(path, rows, "kinematics", kin),
+        hash=str(kin.get("hash", "")),
+    )
+
+
+def read_factory_calibration(path) -> FactoryCalibrationFile:
+    """Read a UR arm's factory-calibration file: a controller ``calibration.conf`` or YAML.
+
+    The form is recognised from the content: ``delta_theta`` makes it a ``calibration.conf``
+    (INI, the four :data:`CALIBRATION_DELTA_KEYS` lists of six numbers in one section, usually
+    ``[mounting]``), ``kinematics`` an ur_calibration YAML file (read with PyYAML's
+    ``safe_load``; x, y, z, roll, pitch, yaw for each of :data:`CALIBRATION_LINKS`). The
+    numbers come back as written; :func:`labkit.factory_calibration.load_calibration` turns
+    them into a calibrated model. The file is only read.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    FactoryCalibrationFile
+
+    Raises
+    ------
+    RecordingError
+        Naming the file: missing, not text, of neither form, or a malformed entry (named, e.g.
+        ``delta_theta: expected 6 values, got 3`` or ``kinematics.shoulder: expected numbers``).
+
+    Examples
+    --------
+    >>> c = read_factory_calibration(real_data_path("ur5e_weijieyong", "calibration.conf"))
+    >>> c.form, c.section, c.deltas["delta_a"].shape
+    ('conf', 'mounting', (6,))
+    """
+    if not isinstance(path, str | os.PathLike):
+        raise TypeError(f"path: expected a str or os.PathLike, got {type(path).__name__}")
+    p = Path(path)
+    if not p.is_file():
+        raise RecordingError(p, "file not found")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise RecordingError(p, "expected a text file, got undecodable bytes") from None
+    if "delta_theta" in text:
+        return _read_calibration_conf(p, text)
+    if "kinematics" in text:
+        return _read_ur_calibration_yaml(p, text)
+    raise RecordingError(
+        p,
+        "expected a calibration.conf (delta_theta, ...) or an ur_calibration YAML "
+        "(kinematics: ...), got neither",
+    )

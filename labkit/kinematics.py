@@ -6,7 +6,8 @@ Python over the batch. Models with the UR DH shape (every nominal table, see
 plain DH product, and IK refines the analytic nominal solutions by Newton steps on that table.
 
 Frames: ``base`` (UR controller base), ``flange`` (tool flange), ``tcp`` (flange times the TCP
-offset). Units: m, rad.
+offset). Units: m, rad. Batches of more than ~30 000 rows run on labkit's worker threads
+(``LABKIT_THREADS=1`` keeps them on the calling thread; see :mod:`labkit._threads`).
 
 IK slot order
 -------------
@@ -39,15 +40,14 @@ The labels are signs of geometric quantities of a configuration (:func:`branch`)
 from __future__ import annotations
 
 import math
-import os
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import _threads
 from ._checks import check_joints, check_transforms, check_vectors
 from .robots import UR5E, RobotModel, get_model
-from .transforms import invert_transform, transform_from_pose6
+from .transforms import invert_transform, rotvec_from_matrix, transform_from_pose6, wrap_angle
 
 __all__ = [
     "fk",
@@ -70,28 +70,11 @@ SLOT_LABELS = tuple(
 
 _CHUNK = 8192  # rows per chunk: the working set stays in cache
 _THREAD_CHUNK = 16384  # larger chunks on threads, so each thread holds the GIL less often
-_THREADS = max(1, min(4, os.cpu_count() or 1))
-_POOL: ThreadPoolExecutor | None = None
 
 
-def _pool() -> ThreadPoolExecutor:
-    global _POOL
-    if _POOL is None:
-        _POOL = ThreadPoolExecutor(max_workers=_THREADS, thread_name_prefix="labkit")
-    return _POOL
-
-
-def _chunked(fn, n: int, *arrays_out) -> None:
-    """Run ``fn(start, stop)`` over [0, n) in cache-sized chunks, on threads for large n.
-
-    numpy's ufuncs release the GIL, so chunks of a few thousand rows run in parallel.
-    """
-    if n <= 4 * _CHUNK or _THREADS == 1:
-        for s in range(0, n, _CHUNK):
-            fn(s, min(s + _CHUNK, n))
-        return
-    step = _THREAD_CHUNK
-    list(_pool().map(lambda s: fn(s, min(s + step, n)), range(0, n, step)))
+def _chunked(fn, n: int) -> None:
+    """Run ``fn(start, stop)`` over [0, n) in cache-sized chunks, on labkit's threads if large."""
+    _threads.run_chunked(fn, n, chunk=_CHUNK, thread_chunk=_THREAD_CHUNK, parallel_above=4 * _CHUNK)
 
 
 def _model(model) -> RobotModel:
@@ -114,19 +97,6 @@ def tcp_transform(tcp) -> np.ndarray | None:
     if arr.shape[-2:] == (4, 4):
         return check_transforms(arr, "tcp")
     raise ValueError(f"tcp: expected a pose6 of shape (6,) or a transform (4, 4), got {arr.shape}")
-
-
-def wrap_angle(q) -> np.ndarray:
-    """Angles wrapped into (-π, π].
-
-    Examples
-    --------
-    >>> wrap_angle([np.pi, -np.pi, 3 * np.pi / 2]).round(6)
-    array([ 3.141593,  3.141593, -1.570796])
-    """
-    q = np.asarray(q, dtype=np.float64)
-    w = np.mod(q + np.pi, 2 * np.pi) - np.pi
-    return np.where(w <= -np.pi, w + 2 * np.pi, w)
 
 
 # --------------------------------------------------------------------------------------------
@@ -437,7 +407,9 @@ def jacobian(q, model: RobotModel | str = UR5E, *, tcp=None) -> np.ndarray:
     -----
     For revolute joint i with axis :math:`z_{i-1}` through :math:`o_{i-1}`:
     :math:`J_i = [z_{i-1} \times (p - o_{i-1});\ z_{i-1}]`. For UR arms (flange point)
-    :math:`\det J = a_2 a_3 \sin q_3 \sin q_5 (a_2 \cos q_2 + a_3 \cos(q_2+q_3) + d_5 \sin(q_2+q_3+q_4))`.
+
+    .. math:: \det J = a_2 a_3 \sin q_3 \sin q_5
+              (a_2 \cos q_2 + a_3 \cos(q_2+q_3) + d_5 \sin(q_2+q_3+q_4)).
 
     Examples
     --------
@@ -505,14 +477,6 @@ class IKResult:
         return self.valid.sum(axis=-1)
 
 
-def _wrap(x: np.ndarray) -> np.ndarray:
-    """In-place wrap into (-π, π] (cheap: one rint, no modulo)."""
-    two_pi = 2.0 * np.pi
-    x -= two_pi * np.rint(x / two_pi)
-    x[x <= -np.pi] += two_pi
-    return x
-
-
 def _reachable_free_q6(c6, s6, sing, C1, S1, n, o, w, d5, r_min, r_max) -> None:
     """At the wrist singularity, move the free q6 (in place) just enough to reach, if q6_ref can't.
 
@@ -562,7 +526,9 @@ def _reachable_free_q6(c6, s6, sing, C1, S1, n, o, w, d5, r_min, r_max) -> None:
     s6[sel] = (new_s / norm)[fix]
 
 
-def _ik_ur(T: np.ndarray, m: RobotModel, q6_ref: np.ndarray, tol: float, mask: bool = True) -> tuple:
+def _ik_ur(
+    T: np.ndarray, m: RobotModel, q6_ref: np.ndarray, tol: float, mask: bool = True
+) -> tuple:
     """Analytic IK of flange poses ``T`` (n, 4, 4) for a UR-shaped table: q (n, 8, 6), valid.
 
     Inside a chunk every quantity carries its branch axes first, batch last: shoulder (2, k),
@@ -664,7 +630,7 @@ def _ik_ur(T: np.ndarray, m: RobotModel, q6_ref: np.ndarray, tol: float, mask: b
         out[5] = t6[:, :, None]
         if has_off:
             out -= off[:, None, None, None, None]
-        _wrap(out)  # also maps atan2's -π (from a -0.0 argument) to π
+        wrap_angle(out, out=out)  # also maps atan2's -π (from a -0.0 argument) to π
         valid = np.broadcast_to(ok3[:, :, None], (2, 2, 2, k))
         if mask:  # unmasked, an unreachable slot keeps its clipped (nearest-boundary) angles
             out[:, ~valid] = np.nan
@@ -679,15 +645,13 @@ def _newton_refine(
     Q, V, T_target, m: RobotModel, iters: int = 30, tol: float = 1e-13, accept: float = 1e-10
 ):
     """Refine joint solutions on a non-UR-shaped table by damped Gauss-Newton on the pose error."""
-    from .transforms import _rotvec_from_matrix
-
     q = np.where(V[..., None], Q, 0.0)
     Tt = np.broadcast_to(T_target[:, None], q.shape[:-1] + (4, 4))
     for _ in range(iters):
         Tc = fk(q, m)
         dp = Tt[..., :3, 3] - Tc[..., :3, 3]
         dR = Tt[..., :3, :3] @ np.swapaxes(Tc[..., :3, :3], -1, -2)
-        dw = _rotvec_from_matrix(dR)
+        dw = rotvec_from_matrix(dR, check=False)
         e = np.concatenate([dp, dw], -1)
         if np.nanmax(np.abs(np.where(V[..., None], e, 0.0)), initial=0.0) < tol:
             break
@@ -698,7 +662,8 @@ def _newton_refine(
     Tc = fk(q, m)
     err_p = np.linalg.norm(Tt[..., :3, 3] - Tc[..., :3, 3], axis=-1)
     err_r = np.linalg.norm(
-        _rotvec_from_matrix(Tt[..., :3, :3] @ np.swapaxes(Tc[..., :3, :3], -1, -2)), axis=-1
+        rotvec_from_matrix(Tt[..., :3, :3] @ np.swapaxes(Tc[..., :3, :3], -1, -2), check=False),
+        axis=-1,
     )
     ok = V & (err_p < accept) & (err_r < accept)
     q = wrap_angle(q)

@@ -1,34 +1,21 @@
-r"""Paths for the arm: the report's sine arc, collision-aware arc search, joint and Cartesian moves.
+r"""Paths for the arm: the 2020 sine arc, a collision-aware arc search, joint and Cartesian moves.
 
-The sine arc (work report §4.2, eqs. 23-26)
--------------------------------------------
-Between points ``a`` and ``b`` with height ``h`` the report samples x from a_x to b_x, B from a_y
-to b_y and sets :math:`y = h \sin t + B`, :math:`t \in [0, \pi]`. In 3-D this is
+The sine arc from ``a`` to ``b`` with height ``h`` and plane angle :math:`\varphi` is
 
 .. math:: c(t) = a + \frac{t}{\pi}(b - a) + h \sin t \; u(\varphi), \qquad t \in [0, \pi],
 
-a curve in the plane through the chord a-b that contains the hump direction :math:`u`. The plane
-angle :math:`\varphi` turns :math:`u` about the chord (right-handed about :math:`b - a`):
-:math:`u(\varphi) = \cos\varphi\, u_0 + \sin\varphi\, (e \times u_0)` with :math:`e` the unit
-chord and :math:`u_0` the base z axis made perpendicular to :math:`e` (hump "up" at
-:math:`\varphi = 0`). For a vertical chord (z has no perpendicular part) :math:`u_0` is the base
-x axis made perpendicular to :math:`e` instead; the 2020 code divided by zero there.
-The distance of :math:`c(t)` from the chord is :math:`h \sin t`, so the arc's height is ``h``.
-
-:func:`distance_to_arc` is the true closest-point distance; :func:`report_arc_distance` keeps the
-2020 construction for comparison (its "distance" adds a ratio to a length). :func:`search_arc`
-is the 2020 planner done right: every height x plane angle in one batch (poses along each arc
-from :func:`arc_poses`), IK along each arc with branch continuity, clearance against obstacles
-and self-collision through :func:`labkit.collision.clearance`, and the lowest arc whose clearance
+with :math:`u(\varphi)` the hump direction, perpendicular to the chord (:func:`arc_direction`;
+:math:`\varphi = 0` humps up). :func:`sine_arc` samples it, :func:`arc_poses` adds slerped
+rotations, :func:`distance_to_arc` is the true closest-point distance and
+:func:`report_arc_distance` the 2020 code's measure (kept for comparison: it is not a distance).
+:func:`search_arc` finds the lowest arc whose clearance (:func:`labkit.collision.clearance`)
 exceeds a margin.
 
-Trajectories
-------------
-:func:`joint_trajectory` (linear or quintic rest-to-rest segments, timed so no joint exceeds
-``model.qd_max``) and :func:`cartesian_line` (straight TCP line, rotation by
-:func:`labkit.transforms.slerp`, IK with continuity) return a :class:`JointTrajectory` with time
-stamps, joint velocities, TCP poses, singularity gauges (:func:`labkit.singularity.gauges`) and,
-when obstacles are given, the clearance at every sample.
+:func:`joint_trajectory` (linear or quintic segments within ``model.qd_max``),
+:func:`cartesian_line` (straight TCP line) and :func:`trajectory_from_samples` return a
+:class:`JointTrajectory`: time stamps, joint velocities, TCP poses, singularity gauges and, with
+obstacles, the clearance at every sample. :func:`ik_along_path` solves sampled poses with branch
+continuity; :func:`describe_closest` names the closest pair of a clearance result in words.
 """
 
 from __future__ import annotations
@@ -38,10 +25,20 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ._checks import as_float_array, check_joints, check_points, check_transforms
+from . import collision
+from ._checks import (
+    as_float_array,
+    check_joints,
+    check_points,
+    check_shape,
+    check_transforms,
+    check_vectors,
+    freeze,
+)
 from .kinematics import branch, fk, ik, tcp_transform
 from .robots import UR5E, RobotModel, get_model
-from .transforms import matrix_from_rotvec, rotvec_from_matrix, slerp
+from .singularity import gauges, singular_tolerances
+from .transforms import rotvec_from_matrix, slerp
 
 __all__ = [
     "arc_direction",
@@ -53,6 +50,7 @@ __all__ = [
     "ik_along_path",
     "JointTrajectory",
     "trajectory_from_samples",
+    "describe_closest",
     "joint_trajectory",
     "cartesian_line",
     "ArcSearch",
@@ -62,12 +60,6 @@ __all__ = [
 
 #: Peak of ds/dτ of the quintic rest-to-rest profile s = 10τ³ - 15τ⁴ + 6τ⁵ (at τ = 1/2).
 QUINTIC_PEAK = 15.0 / 8.0
-
-
-def _readonly(*arrays):
-    for a in arrays:
-        if isinstance(a, np.ndarray):
-            a.setflags(write=False)
 
 
 def _float(x, name: str, *, minimum=None, strict=False) -> float:
@@ -114,6 +106,12 @@ def arc_direction(a, b, angle=0.0) -> np.ndarray:
     -------
     u : ndarray, shape (broadcast(...), 3)
 
+    Notes
+    -----
+    :math:`u(\varphi) = \cos\varphi\, u_0 + \sin\varphi\, (e \times u_0)`, with :math:`e` the unit
+    chord and :math:`u_0` the base z axis made perpendicular to :math:`e` (for a vertical chord
+    the base x axis instead, where the 2020 code divided by zero).
+
     Examples
     --------
     >>> arc_direction([0, 0, 0], [1, 0, 0]).round(12) + 0.0
@@ -142,7 +140,7 @@ def arc_direction(a, b, angle=0.0) -> np.ndarray:
 
 
 def sine_arc(a, b, h, angle=0.0, *, n: int = 50, t=None) -> np.ndarray:
-    r"""Points of the report's sine arc :math:`c(t) = a + (t/\pi)(b - a) + h \sin t\, u(\varphi)`.
+    r"""Points of the 2020 sine arc :math:`c(t) = a + (t/\pi)(b - a) + h \sin t\, u(\varphi)`.
 
     Parameters
     ----------
@@ -186,8 +184,11 @@ def sine_arc(a, b, h, angle=0.0, *, n: int = 50, t=None) -> np.ndarray:
     u = arc_direction(a, b, angle)
     batch = np.broadcast_shapes(a.shape[:-1], b.shape[:-1], hh.shape, u.shape[:-1])
     s = tt / np.pi
-    pts = (a[..., None, :] + s[:, None] * d[..., None, :]
-           + (hh[..., None, None] * np.sin(tt)[:, None]) * u[..., None, :])
+    pts = (
+        a[..., None, :]
+        + s[:, None] * d[..., None, :]
+        + (hh[..., None, None] * np.sin(tt)[:, None]) * u[..., None, :]
+    )
     pts = np.broadcast_to(pts, batch + (tt.size, 3)).copy()
     pts[..., 0, :] = np.broadcast_to(a, batch + (3,)) if tt[0] == 0 else pts[..., 0, :]
     if tt[-1] == np.pi:
@@ -230,14 +231,11 @@ def arc_poses(T_start, T_goal, h, angle=0.0, *, n: int = 17, t=None) -> np.ndarr
     >>> arc_poses(T0, T1, [0.05, 0.1], [[0.0], [3.1]], n=9).shape
     (2, 2, 9, 4, 4)
     """
-    T0 = check_transforms(T_start, "T_start")
-    T1 = check_transforms(T_goal, "T_goal")
-    for name, T in (("T_start", T0), ("T_goal", T1)):
-        if T.shape != (4, 4):
-            raise ValueError(f"{name}: expected shape (4, 4), got {T.shape}")
+    T0 = check_transforms(check_shape(T_start, "T_start", (4, 4)), "T_start")
+    T1 = check_transforms(check_shape(T_goal, "T_goal", (4, 4)), "T_goal")
     P = sine_arc(T0[:3, 3], T1[:3, 3], h, angle, n=n, t=t)
     tt = np.linspace(0.0, np.pi, P.shape[-2]) if t is None else as_float_array(t, "t")
-    R = _slerp(T0[:3, :3], T1[:3, :3], tt / np.pi)
+    R = slerp(T0[:3, :3], T1[:3, :3], tt / np.pi)
     out = np.zeros(P.shape[:-1] + (4, 4))
     out[..., :3, :3] = R
     out[..., :3, 3] = P
@@ -344,12 +342,12 @@ def distance_to_arc(p, a, b, h, angle=0.0, *, grid: int = 256) -> ArcDistance:
     t = np.take_along_axis(cands, j[None], 0)[0]
     dist = np.sqrt(np.maximum(np.take_along_axis(fv, j[None], 0)[0], 0.0) + g2)
     pt = a + (t / np.pi)[..., None] * d + (hb * np.sin(t))[..., None] * u
-    _readonly(dist, t, pt)
+    freeze(dist, t, pt)
     return ArcDistance(distance=dist, t=t, point=pt)
 
 
 def report_arc_distance(p, a, b, h, *, n: int = 50, return_point: bool = False):
-    r"""The report's "distance" from 2-D points to its sine curve, as the 2020 code defined it.
+    r"""The 2020 code's "distance" from 2-D points to its sine curve, kept as it was defined.
 
     Kept for teaching and comparison, like :func:`labkit.collision.report_segment_sphere`: it is
     not a distance (it adds a ratio to a length), so compare it with :func:`distance_to_arc`.
@@ -365,7 +363,7 @@ def report_arc_distance(p, a, b, h, *, n: int = 50, return_point: bool = False):
     n : int
         Samples of the curve, >= 2 (the 2020 ``path_v1`` used ``5 |b - a|`` with lengths in mm).
     return_point : bool
-        Also return the report's "point of intersection" :math:`l`.
+        Also return the 2020 code's "point of intersection" :math:`l`.
 
     Returns
     -------
@@ -377,8 +375,8 @@ def report_arc_distance(p, a, b, h, *, n: int = 50, return_point: bool = False):
 
     Notes
     -----
-    Work report §4.2 (eqs. 23-26) and the 2020 ``Path Planning/path_v1.py`` (seed inventory
-    §11.1). Sample :math:`C_k` from :math:`a_x` to :math:`b_x`, :math:`t_k` from 0 to π and
+    As the 2020 write-up and its ``Path Planning/path_v1.py`` define it: sample :math:`C_k` from
+    :math:`a_x` to :math:`b_x`, :math:`t_k` from 0 to π and
     :math:`B_k` from :math:`a_y` to :math:`b_y` (n values each, evenly), curve points
     :math:`c_k = (C_k,\ h \sin t_k + B_k)`. For a query :math:`q` in the first cell with
     :math:`C_k \le q_x \le C_{k+1}`:
@@ -395,15 +393,8 @@ def report_arc_distance(p, a, b, h, *, n: int = 50, return_point: bool = False):
     >>> m.round(2)                                  # the true distance of (8, 0) is 6.97
     array([49.73,   nan])
     """
-    q = as_float_array(p, "p")
-    if q.ndim < 1 or q.shape[-1] != 2:
-        raise ValueError(f"p: expected shape (..., 2), got {q.shape}")
-    a2, b2 = as_float_array(a, "a"), as_float_array(b, "b")
-    for name, v in (("a", a2), ("b", b2)):
-        if v.shape != (2,):
-            raise ValueError(f"{name}: expected shape (2,), got {v.shape}")
-    if not (np.isfinite(q).all() and np.isfinite(a2).all() and np.isfinite(b2).all()):
-        raise ValueError("p, a, b: expected finite values")
+    q = check_vectors(p, "p", 2)
+    a2, b2 = check_shape(a, "a", (2,)), check_shape(b, "b", (2,))
     hh = _float(h, "h", minimum=0.0)
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 2:
         raise ValueError(f"n: expected an integer >= 2, got {n!r}")
@@ -426,7 +417,7 @@ def report_arc_distance(p, a, b, h, *, n: int = 50, return_point: bool = False):
     lx, ly = np.where(at_b, b2[0], lx), np.where(at_b, b2[1], ly)
     point = np.stack([np.where(found, lx, np.nan), np.where(found, ly, np.nan)], axis=-1)
     measure = np.hypot(qx - point[..., 0], qy - point[..., 1])
-    _readonly(measure, point)
+    freeze(measure, point)
     return (measure, point) if return_point else measure
 
 
@@ -506,18 +497,6 @@ def ik_along_path(T, q_start, model: RobotModel | str = UR5E, *, tcp=None) -> np
 # --------------------------------------------------------------------------------------------
 
 
-def _singular_tol(singular_tol):
-    from . import singularity
-
-    if singular_tol is None:
-        return (singularity.TOL_ELBOW, singularity.TOL_WRIST, singularity.TOL_SHOULDER_M)
-    tol = as_float_array(singular_tol, "singular_tol")
-    if tol.shape != (3,) or not np.isfinite(tol).all() or np.any(tol <= 0):
-        raise ValueError("singular_tol: expected 3 positive numbers (|sin q3|, |sin q5|, "
-                         f"shoulder [m]), got {np.asarray(singular_tol).tolist()}")
-    return tuple(float(x) for x in tol)
-
-
 @dataclass(frozen=True, eq=False)
 class JointTrajectory:
     """A time-stamped joint trajectory with what happens along it (all arrays read-only).
@@ -583,42 +562,89 @@ class JointTrajectory:
             return None
         return (self.clearance <= 0) | (self.self_clearance <= 0)
 
+    def with_clearance(self, clearance, self_clearance) -> JointTrajectory:
+        """A copy that carries the given clearances (e.g. computed with a TCP that changes).
+
+        Parameters
+        ----------
+        clearance, self_clearance : array_like, shape (n,)
+            Smallest obstacle and self clearance [m] at each sample.
+
+        Returns
+        -------
+        JointTrajectory
+
+        Examples
+        --------
+        >>> tr = trajectory_from_samples([0, 1], np.zeros((2, 6)) + [0, -1.2, 1.1, -0.9, 1.4, 0])
+        >>> tr.with_clearance([0.1, -0.01], [0.2, 0.2]).collision.tolist()
+        [False, True]
+        """
+        n = self.t.shape
+        cl = check_shape(clearance, "clearance", n, finite=False)
+        sc = check_shape(self_clearance, "self_clearance", n, finite=False)
+        return replace(self, clearance=freeze(cl.copy()), self_clearance=freeze(sc.copy()))
+
 
 def _trajectory(t, q, T_tcp, m: RobotModel, tol, qd=None, clearance=None) -> JointTrajectory:
-    from . import singularity
-
     t = np.array(t, dtype=np.float64)
     q = np.array(q, dtype=np.float64)
     if qd is None:
         qd = np.gradient(q, t, axis=0) if len(t) > 1 else np.zeros_like(q)
     qd = np.array(qd, dtype=np.float64)
-    g = singularity.gauges(q, m).stack()
+    g = gauges(q, m).stack()
     sing = np.any(np.abs(g) <= np.asarray(tol), axis=-1)
     br = branch(q, m)
     ratio = np.max(np.abs(qd) / m.qd_max, axis=-1)
     T_tcp = np.array(T_tcp, dtype=np.float64)
     cl = None if clearance is None else np.array(clearance, dtype=np.float64)
-    _readonly(t, q, qd, T_tcp, g, sing, br, ratio, cl)
-    return JointTrajectory(t=t, q=q, qd=qd, T_tcp=T_tcp, gauges=g, singular=sing,
-                           singular_tol=tuple(tol), branch=br, speed_ratio=ratio, clearance=cl)
-
-
-def _with_clearance(traj: JointTrajectory, clearance, self_clearance) -> JointTrajectory:
-    cl = np.array(clearance, dtype=np.float64)
-    sc = np.array(self_clearance, dtype=np.float64)
-    _readonly(cl, sc)
-    return replace(traj, clearance=cl, self_clearance=sc)
+    freeze(t, q, qd, T_tcp, g, sing, br, ratio, cl)
+    return JointTrajectory(
+        t=t,
+        q=q,
+        qd=qd,
+        T_tcp=T_tcp,
+        gauges=g,
+        singular=sing,
+        singular_tol=tuple(tol),
+        branch=br,
+        speed_ratio=ratio,
+        clearance=cl,
+    )
 
 
 def _obstacle_name(obstacles, k: int) -> str:
     return f"{type(obstacles[k]).__name__} obstacles[{k}]"
 
 
-def _describe_closest(res, k, obstacles, which: str = "auto") -> str:
-    """Which pair is closest at configuration ``k`` (a flat index) of a clearance result.
+def describe_closest(res, k, obstacles, which: str = "auto") -> str:
+    """Which pair is closest at configuration ``k`` of a clearance result, in words.
 
-    ``which``: ``"obstacle"``, ``"self"`` or ``"auto"`` (whichever is closer).
+    Parameters
+    ----------
+    res : labkit.collision.Clearance
+        A :func:`labkit.collision.clearance` result, any batch shape.
+    k : int
+        Flat index of the configuration (into ``res.min_distance.ravel()``).
+    obstacles : sequence of labkit.collision.Obstacle
+        The obstacles ``res`` was computed for (their types name them).
+    which : {"auto", "obstacle", "self"}
+        The closest obstacle pair, the closest self-collision pair, or whichever is closer.
+
+    Returns
+    -------
+    text : str
+        E.g. ``"wrist_3 to Needle obstacles[0]"`` or ``"self-collision pair base-wrist_1"``.
+
+    Examples
+    --------
+    >>> from labkit.collision import Needle, clearance
+    >>> needle = [Needle([-0.3, -0.14, 0.6], [-0.3, -0.14, 0.0], 0.002)]
+    >>> describe_closest(clearance(np.zeros(6), needle), 0, needle, "obstacle")
+    'upper_arm to Needle obstacles[0]'
     """
+    if which not in ("auto", "obstacle", "self"):
+        raise ValueError(f"which: expected 'auto', 'obstacle' or 'self', got {which!r}")
     d = np.asarray(res.min_distance).reshape(-1)
     ds = np.asarray(res.min_self_distance).reshape(-1)
     names = res.link_names
@@ -630,24 +656,27 @@ def _describe_closest(res, k, obstacles, which: str = "auto") -> str:
     return f"{link} to {_obstacle_name(obstacles, obs)}"
 
 
-def _clearance_of(q, obstacles, m, Ttcp, allow=()):
-    """Clearance result, obstacle minimum and self minimum per configuration."""
-    from . import collision
-
-    res = collision.clearance(q, obstacles, m, tcp=Ttcp, allow=allow)
-    return res, np.asarray(res.min_distance, dtype=np.float64), \
-        np.asarray(res.min_self_distance, dtype=np.float64)
+_describe_closest = describe_closest  # the name labkit.widgets imported before it was public
 
 
 def _annotate_clearance(traj, q, obstacles, m, Ttcp, allow):
     if obstacles is None:
         return traj
-    _, mins, mself = _clearance_of(q, list(obstacles), m, Ttcp, allow)
-    return _with_clearance(traj, mins, mself)
+    res = collision.clearance(q, list(obstacles), m, tcp=Ttcp, allow=allow)
+    return traj.with_clearance(res.min_distance, res.min_self_distance)
 
 
-def trajectory_from_samples(t, q, model: RobotModel | str = UR5E, *, tcp=None, obstacles=None,
-                            allow=(), singular_tol=None) -> JointTrajectory:
+def trajectory_from_samples(
+    t,
+    q,
+    model: RobotModel | str = UR5E,
+    *,
+    tcp=None,
+    obstacles=None,
+    allow=(),
+    singular_tol=None,
+    T_tcp=None,
+) -> JointTrajectory:
     """Annotate sampled joints with velocities, TCP poses, singularity gauges and clearance.
 
     Parameters
@@ -664,7 +693,11 @@ def trajectory_from_samples(t, q, model: RobotModel | str = UR5E, *, tcp=None, o
     allow : sequence of (link, obstacle index), optional
         Pairs :func:`labkit.collision.clearance` ignores (e.g. the base on its mounting plane).
     singular_tol : tuple of 3 float, optional
-        (|sin q3|, |sin q5|, shoulder [m]); default the tolerances of :mod:`labkit.singularity`.
+        (|sin q3|, |sin q5|, shoulder [m]); default the tolerances of :mod:`labkit.singularity`
+        (:func:`labkit.singularity.singular_tolerances`).
+    T_tcp : array_like, shape (n, 4, 4), optional
+        TCP poses to record instead of ``fk(q, model, tcp=tcp)``, e.g. when the TCP changes along
+        the samples (a program's ``set_tcp``). Clearance still uses ``tcp`` for the tool capsule.
 
     Returns
     -------
@@ -683,16 +716,29 @@ def trajectory_from_samples(t, q, model: RobotModel | str = UR5E, *, tcp=None, o
         raise ValueError(f"t, q: expected shapes (n,) and (n, 6), got {tt.shape} and {qa.shape}")
     if not np.isfinite(tt).all() or np.any(np.diff(tt) <= 0):
         raise ValueError("t: expected finite, strictly increasing times")
-    tol = _singular_tol(singular_tol)
+    tol = singular_tolerances(singular_tol)
     Ttcp = tcp_transform(tcp)
-    T = fk(qa, m, tcp=Ttcp)
+    if T_tcp is None:
+        T = fk(qa, m, tcp=Ttcp)
+    else:
+        T = check_transforms(check_shape(T_tcp, "T_tcp", (tt.size, 4, 4)), "T_tcp")
     traj = _trajectory(tt, qa, T, m, tol)
     return _annotate_clearance(traj, qa, obstacles, m, Ttcp, allow)
 
 
-def joint_trajectory(q_waypoints, model: RobotModel | str = UR5E, *, profile: str = "quintic",
-                     dt: float = 0.01, durations=None, speed_scale: float = 1.0, tcp=None,
-                     obstacles=None, allow=(), singular_tol=None) -> JointTrajectory:
+def joint_trajectory(
+    q_waypoints,
+    model: RobotModel | str = UR5E,
+    *,
+    profile: str = "quintic",
+    dt: float = 0.01,
+    durations=None,
+    speed_scale: float = 1.0,
+    tcp=None,
+    obstacles=None,
+    allow=(),
+    singular_tol=None,
+) -> JointTrajectory:
     r"""Time-stamped joint-space path through waypoints, rest to rest on every segment.
 
     Each segment :math:`q_k \to q_{k+1}` follows :math:`q = q_k + s(\tau)\,\Delta q_k`,
@@ -745,8 +791,10 @@ def joint_trajectory(q_waypoints, model: RobotModel | str = UR5E, *, profile: st
     out = (W < m.q_min) | (W > m.q_max)
     if out.any():
         k, j = np.argwhere(out)[0]
-        raise ValueError(f"q_waypoints: waypoint {k} joint {j + 1} = {W[k, j]:.4f} rad is outside "
-                         f"[{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]")
+        raise ValueError(
+            f"q_waypoints: waypoint {k} joint {j + 1} = {W[k, j]:.4f} rad is outside "
+            f"[{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]"
+        )
     c = QUINTIC_PEAK if profile == "quintic" else 1.0
     dQ = np.diff(W, axis=0)
     need = np.max(c * np.abs(dQ) / (speed_scale * m.qd_max), axis=-1)
@@ -755,8 +803,9 @@ def joint_trajectory(q_waypoints, model: RobotModel | str = UR5E, *, profile: st
     else:
         Tk = as_float_array(durations, "durations")
         if Tk.shape != (W.shape[0] - 1,) or not np.isfinite(Tk).all() or np.any(Tk < 0):
-            raise ValueError(f"durations: expected {W.shape[0] - 1} finite values >= 0, "
-                             f"got shape {Tk.shape}")
+            raise ValueError(
+                f"durations: expected {W.shape[0] - 1} finite values >= 0, got shape {Tk.shape}"
+            )
         short = Tk < need * (1 - 1e-12)
         if short.any():
             k = int(np.argmax(short))
@@ -764,7 +813,8 @@ def joint_trajectory(q_waypoints, model: RobotModel | str = UR5E, *, profile: st
             raise ValueError(
                 f"durations: segment {k} in {Tk[k]:g} s needs joint {j + 1} at "
                 f"{c * abs(dQ[k, j]) / max(Tk[k], 1e-300):.3f} rad/s, above "
-                f"{speed_scale * m.qd_max[j]:.3f} rad/s; use at least {need[k]:.4f} s")
+                f"{speed_scale * m.qd_max[j]:.3f} rad/s; use at least {need[k]:.4f} s"
+            )
     keep = Tk > 0
     if not keep.any():
         raise ValueError("q_waypoints: every waypoint is the same; nothing to move")
@@ -790,16 +840,8 @@ def joint_trajectory(q_waypoints, model: RobotModel | str = UR5E, *, profile: st
     if profile == "quintic":
         qd[-1] = 0.0
     Ttcp = tcp_transform(tcp)
-    traj = _trajectory(t, q, fk(q, m, tcp=Ttcp), m, _singular_tol(singular_tol), qd=qd)
+    traj = _trajectory(t, q, fk(q, m, tcp=Ttcp), m, singular_tolerances(singular_tol), qd=qd)
     return _annotate_clearance(traj, q, obstacles, m, Ttcp, allow)
-
-
-def _rotvec(R):
-    return rotvec_from_matrix(R)
-
-
-def _slerp(R0, R1, s):
-    return slerp(R0, R1, np.asarray(s, dtype=np.float64))
 
 
 def _trap(dist: float, v: float, a: float):
@@ -815,47 +857,30 @@ def _trap(dist: float, v: float, a: float):
 
     def frac(t):
         t = np.clip(t, 0.0, T)
-        s = np.where(t < ta, 0.5 * a * t**2,
-                     np.where(t <= T - ta, 0.5 * a * ta**2 + vp * (t - ta),
-                              dist - 0.5 * a * (T - t) ** 2))
+        s = np.where(
+            t < ta,
+            0.5 * a * t**2,
+            np.where(t <= T - ta, 0.5 * a * ta**2 + vp * (t - ta), dist - 0.5 * a * (T - t) ** 2),
+        )
         return np.clip(s / dist, 0.0, 1.0)
 
     return T, frac
 
 
-def _circle(p0, pv, p1):
-    """Circle through p0, pv, p1: (length p0->p1 via pv, point_at(s), turn_at(s)) or None."""
-    u, w = pv - p0, p1 - p0
-    n = np.cross(u, w)
-    nn = float(np.dot(n, n))
-    scale = max(float(np.dot(u, u)), float(np.dot(w, w)), 1e-300)
-    if nn < 1e-12 * scale**2 or scale < 1e-18:
-        return None
-    # circumcentre: c = p0 + (|u|² (w x n) + |w|² (n x u)) / (2 |n|²)
-    c = p0 + (np.dot(u, u) * np.cross(w, n) + np.dot(w, w) * np.cross(n, u)) / (2 * nn)
-    axis = n / math.sqrt(nn)  # p0 -> pv -> p1 turns positively about this axis
-    r0 = p0 - c
-    rad = float(np.linalg.norm(r0))
-
-    def ang(p):
-        r = p - c
-        return math.atan2(float(np.dot(axis, np.cross(r0, r))), float(np.dot(r0, r))) % (2 * np.pi)
-
-    phi = ang(p1)
-    length = rad * phi
-
-    def rot(s):
-        return matrix_from_rotvec(np.asarray(s, dtype=np.float64)[..., None] * (phi * axis))
-
-    def point_at(s):
-        return c + np.einsum("...ij,j->...i", rot(s), r0)
-
-    return length, point_at, rot
-
-
-def cartesian_line(q_start, T_goal, model: RobotModel | str = UR5E, *, tcp=None, v: float = 0.25,
-                   a: float = 1.2, dt: float = 0.01, retime: bool = True, obstacles=None,
-                   allow=(), singular_tol=None) -> JointTrajectory:
+def cartesian_line(
+    q_start,
+    T_goal,
+    model: RobotModel | str = UR5E,
+    *,
+    tcp=None,
+    v: float = 0.25,
+    a: float = 1.2,
+    dt: float = 0.01,
+    retime: bool = True,
+    obstacles=None,
+    allow=(),
+    singular_tol=None,
+) -> JointTrajectory:
     r"""Straight TCP line from where the arm is to ``T_goal``, rotation by slerp, joints by IK.
 
     The position moves along the segment with a trapezoidal speed profile (tool speed ``v``,
@@ -874,7 +899,7 @@ def cartesian_line(q_start, T_goal, model: RobotModel | str = UR5E, *, tcp=None,
     model : RobotModel or str, optional
     tcp : array_like, shape (6,) or (4, 4), optional
     v, a : float
-        Tool speed [m/s] and acceleration [m/s²] (``movel`` defaults, urscript_key_signatures.csv).
+        Tool speed [m/s] and acceleration [m/s²] (the ``movel`` defaults).
     dt : float
         Sample spacing [s].
     retime : bool
@@ -900,12 +925,8 @@ def cartesian_line(q_start, T_goal, model: RobotModel | str = UR5E, *, tcp=None,
     (True, 0)
     """
     m = get_model(model)
-    q0 = check_joints(q_start, "q_start")
-    if q0.shape != (6,):
-        raise ValueError(f"q_start: expected shape (6,), got {q0.shape}")
-    T1 = check_transforms(T_goal, "T_goal")
-    if T1.shape != (4, 4):
-        raise ValueError(f"T_goal: expected shape (4, 4), got {T1.shape}")
+    q0 = check_shape(q_start, "q_start", (6,))
+    T1 = check_transforms(check_shape(T_goal, "T_goal", (4, 4)), "T_goal")
     v = _float(v, "v", minimum=0.0, strict=True)
     a = _float(a, "a", minimum=0.0, strict=True)
     dt = _float(dt, "dt", minimum=0.0, strict=True)
@@ -913,7 +934,7 @@ def cartesian_line(q_start, T_goal, model: RobotModel | str = UR5E, *, tcp=None,
     T0 = fk(q0, m, tcp=Ttcp)
     p0, p1 = T0[:3, 3], T1[:3, 3]
     length = float(np.linalg.norm(p1 - p0))
-    rot = float(np.linalg.norm(_rotvec(T0[:3, :3].T @ T1[:3, :3])))
+    rot = float(np.linalg.norm(rotvec_from_matrix(T0[:3, :3].T @ T1[:3, :3])))
     dist = length if length > 1e-9 else rot
     T, frac = _trap(dist, v, a)
     if T <= 0:
@@ -923,17 +944,19 @@ def cartesian_line(q_start, T_goal, model: RobotModel | str = UR5E, *, tcp=None,
     P = np.empty((len(t), 4, 4))
     P[:] = np.eye(4)
     P[:, :3, 3] = p0 + s[:, None] * (p1 - p0)
-    P[:, :3, :3] = _slerp(T0[:3, :3], T1[:3, :3], s)
+    P[:, :3, :3] = slerp(T0[:3, :3], T1[:3, :3], s)
     P[-1] = T1
     q = ik_along_path(P, q0, m, tcp=Ttcp)
     q[0] = q0
     bad = np.isnan(q).any(-1)
     if bad.any():
         k = int(np.argmax(bad))
-        raise ValueError(f"T_goal: the straight line leaves the reachable workspace at s = "
-                         f"{s[k]:.3f} (TCP {np.round(P[k, :3, 3], 4).tolist()} m); choose a "
-                         "nearer goal or go around with joint moves")
-    tol = _singular_tol(singular_tol)
+        raise ValueError(
+            f"T_goal: the straight line leaves the reachable workspace at s = "
+            f"{s[k]:.3f} (TCP {np.round(P[k, :3, 3], 4).tolist()} m); choose a "
+            "nearer goal or go around with joint moves"
+        )
+    tol = singular_tolerances(singular_tol)
     traj = _trajectory(t, q, fk(q, m, tcp=Ttcp), m, tol)
     if retime and traj.speed_ratio.max() > 1:
         t = t * float(traj.speed_ratio.max()) * (1 + 1e-9)
@@ -950,13 +973,11 @@ ARC_STATUS = ("free", "obstacle", "self", "unreachable", "jump", "not_evaluated"
 _FREE, _OBST, _SELF, _UNREACH, _JUMP, _NOT_EVAL, _DENSE = range(len(ARC_STATUS))
 
 #: Default heights [m]: 10, 20, ... 300 mm, the 2020 ``PathPlanner`` loop (h = ICD + 10, + 20, ...
-#: up to its threshold WST = 300 mm; original-code-inventory.md §11.2).
-DEFAULT_HEIGHTS = np.arange(1, 31) * 0.01
-#: Default plane angles [rad]: 0, 0.1, ... 6.2, the original's 0.1-rad steps around the chord
-#: (63 tries, inventory §11.2), with the unrotated plane first.
-DEFAULT_ANGLES = np.arange(63) * 0.1
-DEFAULT_HEIGHTS.setflags(write=False)
-DEFAULT_ANGLES.setflags(write=False)
+#: up to its threshold WST = 300 mm).
+DEFAULT_HEIGHTS = freeze(np.arange(1, 31) * 0.01)
+#: Default plane angles [rad]: 0, 0.1, ... 6.2, the 2020 planner's 63 tries in 0.1-rad steps
+#: around the chord, with the unrotated plane first.
+DEFAULT_ANGLES = freeze(np.arange(63) * 0.1)
 
 __all__ += ["ARC_STATUS", "DEFAULT_HEIGHTS", "DEFAULT_ANGLES"]
 
@@ -1055,15 +1076,29 @@ def _grid_values(x, name: str, default) -> np.ndarray:
     if arr.ndim == 0:
         arr = arr[None]
     if arr.ndim != 1 or arr.size == 0 or not np.isfinite(arr).all():
-        raise ValueError(f"{name}: expected a non-empty 1-D array of finite values, got shape "
-                         f"{arr.shape}")
+        raise ValueError(
+            f"{name}: expected a non-empty 1-D array of finite values, got shape {arr.shape}"
+        )
     return arr.copy()
 
 
-def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *, tcp=None,
-               heights=None, angles=None, n_samples: int = 17, margin: float = 0.01,
-               self_margin: float = 0.0, allow=(), max_step: float = 0.5, verify: int = 4,
-               exhaustive: bool = False) -> ArcSearch:
+def search_arc(
+    q_start,
+    T_goal,
+    obstacles=(),
+    model: RobotModel | str = UR5E,
+    *,
+    tcp=None,
+    heights=None,
+    angles=None,
+    n_samples: int = 17,
+    margin: float = 0.01,
+    self_margin: float = 0.0,
+    allow=(),
+    max_step: float = 0.5,
+    verify: int = 4,
+    exhaustive: bool = False,
+) -> ArcSearch:
     r"""The lowest collision-free sine arc from where the arm is to a goal pose.
 
     Candidates are sine arcs (:func:`sine_arc`) from the TCP position at ``q_start`` to the goal
@@ -1108,8 +1143,8 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
     margin : float
         Required clearance to obstacles [m].
     self_margin : float
-        Required clearance between the arm's own capsules [m] (see
-        :mod:`labkit.collision` on the structural minimum of some pairs before raising it).
+        Required clearance between the arm's own capsules [m] (see which pairs are checked,
+        :func:`labkit.collision.self_collision_pairs`, before raising it).
     allow : sequence of (link, obstacle index)
         Pairs to ignore, e.g. the base on its mounting plane.
     max_step : float
@@ -1135,19 +1170,13 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
     >>> res.found, round(res.height, 2), bool(res.clearance > 0.01)
     (True, 0.19, True)
     """
-    from . import collision
-
     m = get_model(model)
-    q0 = check_joints(q_start, "q_start")
-    if q0.shape != (6,):
-        raise ValueError(f"q_start: expected shape (6,), got {q0.shape}")
+    q0 = check_shape(q_start, "q_start", (6,))
     out = (q0 < m.q_min) | (q0 > m.q_max)
     if out.any():
         j = int(np.argmax(out))
         raise ValueError(f"q_start: joint {j + 1} = {q0[j]:.4f} rad is outside the limits")
-    T1 = check_transforms(T_goal, "T_goal")
-    if T1.shape != (4, 4):
-        raise ValueError(f"T_goal: expected shape (4, 4), got {T1.shape}")
+    T1 = check_transforms(check_shape(T_goal, "T_goal", (4, 4)), "T_goal")
     obs = [obstacles] if isinstance(obstacles, collision.Obstacle) else list(obstacles)
     H = _grid_values(heights, "heights", DEFAULT_HEIGHTS)
     if np.any(H < 0) or np.any(np.diff(H) <= 0):
@@ -1170,7 +1199,7 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
         raise ValueError("T_goal: its position is the start's; there is no arc to plan")
     nh, na, ns = H.size, A.size, int(n_samples)
     t = np.linspace(0.0, np.pi, ns)
-    R = _slerp(T0[:3, :3], T1[:3, :3], t / np.pi)
+    R = slerp(T0[:3, :3], T1[:3, :3], t / np.pi)
 
     g_clear = np.full((nh, na), np.nan)
     g_self = np.full((nh, na), np.nan)
@@ -1188,31 +1217,49 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
         arrays = [H, A, g_clear, g_self, g_status, g_block]
         if dense is not None:
             arrays += [dense[k] for k in ("t", "points", "q", "T")]
-        _readonly(*arrays)
+        freeze(*arrays)
         d = dense or {}
         return ArcSearch(
-            found=found, height=float(h), angle=float(ang),
+            found=found,
+            height=float(h),
+            angle=float(ang),
             clearance=float(d.get("clearance", np.nan)),
             self_clearance=float(d.get("self_clearance", np.nan)),
-            t=d.get("t"), points=d.get("points"), q=d.get("q"), T_tcp=d.get("T"),
-            heights=H, angles=A, grid_clearance=g_clear, grid_self_clearance=g_self,
-            grid_status=g_status, grid_blocker=g_block, blocking_obstacle=blocking,
-            margin=margin, message=message, n_checked=n_checked)
+            t=d.get("t"),
+            points=d.get("points"),
+            q=d.get("q"),
+            T_tcp=d.get("T"),
+            heights=H,
+            angles=A,
+            grid_clearance=g_clear,
+            grid_self_clearance=g_self,
+            grid_status=g_status,
+            grid_blocker=g_block,
+            blocking_obstacle=blocking,
+            margin=margin,
+            message=message,
+            n_checked=n_checked,
+        )
 
     # the start itself must be clear, or no arc can be
     r0 = clear(q0)
     d0, s0 = float(r0.min_distance), float(r0.min_self_distance)
     if d0 <= margin or s0 <= self_margin:
-        who = _describe_closest(r0, 0, obs, "obstacle" if d0 <= margin else "self")
+        who = describe_closest(r0, 0, obs, "obstacle" if d0 <= margin else "self")
         blk = int(r0.closest_obstacle) if d0 <= margin else -1
-        return finish(False, blocking=blk, message=(
-            f"no arc: the start configuration already has clearance "
-            f"{min(d0, s0) * 1000:.1f} mm ({who}), below the margin"))
+        return finish(
+            False,
+            blocking=blk,
+            message=(
+                f"no arc: the start configuration already has clearance "
+                f"{min(d0, s0) * 1000:.1f} mm ({who}), below the margin"
+            ),
+        )
 
     def arcs_q(hs, angs, tt):
         """Joints (k, len(tt), 6) along the arcs (hs[i], angs[i]) at parameters tt."""
         P = sine_arc(p_a, p_b, hs, angs, t=tt)
-        Rs = R if tt is t else _slerp(T0[:3, :3], T1[:3, :3], tt / np.pi)
+        Rs = R if tt is t else slerp(T0[:3, :3], T1[:3, :3], tt / np.pi)
         Tp = np.empty(P.shape[:-1] + (4, 4))
         Tp[..., :3, :3] = Rs
         Tp[..., :3, 3] = P
@@ -1236,9 +1283,15 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
             g_clear[ih, ia], g_self[ih, ia] = d.min(), ds.min()
             g_block[ih, ia] = int(np.asarray(res.closest_obstacle)[k])
             return None, _DENSE
-        return dict(t=td, points=P, q=q, T=Tp, clearance=float(d.min()),
-                    self_clearance=float(ds.min()), who=_describe_closest(res, k, obs, "obstacle")
-                    if obs else "no obstacles"), _FREE
+        return dict(
+            t=td,
+            points=P,
+            q=q,
+            T=Tp,
+            clearance=float(d.min()),
+            self_clearance=float(ds.min()),
+            who=describe_closest(res, k, obs, "obstacle") if obs else "no obstacles",
+        ), _FREE
 
     levels = _levels(ns)
     # heights lowest first in growing groups (1, 2, 4, ... heights): a free scene is decided by
@@ -1258,8 +1311,9 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
         aa = np.tile(A, ih.size)
         q, _, _ = arcs_q(hh, aa, t)  # (k, ns, 6)
         reach = ~np.isnan(q).any(axis=(1, 2))
-        steps = np.where(reach, np.nan_to_num(np.abs(np.diff(q, axis=1)), nan=0.0).max(axis=(1, 2)),
-                         0.0)
+        steps = np.where(
+            reach, np.nan_to_num(np.abs(np.diff(q, axis=1)), nan=0.0).max(axis=(1, 2)), 0.0
+        )
         ok = reach & (steps <= max_step)
         k_all = hh.size
         run_d = np.full(k_all, d0)  # the start sample is shared by every arc
@@ -1289,8 +1343,15 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
                     goal_ok[0] |= bool(still.any())
                 if not exhaustive:
                     active[idx] &= still
-        st_ = np.where(~reach, _UNREACH, np.where(~ok, _JUMP, np.where(
-            run_d <= margin, _OBST, np.where(run_s <= self_margin, _SELF, _FREE))))
+        st_ = np.where(
+            ~reach,
+            _UNREACH,
+            np.where(
+                ~ok,
+                _JUMP,
+                np.where(run_d <= margin, _OBST, np.where(run_s <= self_margin, _SELF, _FREE)),
+            ),
+        )
         sl = (slice(h_lo, h_lo + ih.size), slice(None))
         g_status[sl] = st_.reshape(ih.size, na)
         g_clear[sl] = np.where(ok, run_d, np.nan).reshape(ih.size, na)
@@ -1306,9 +1367,11 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
 
     if chosen is not None:
         (ih, ia), dense = chosen
-        msg = (f"lowest collision-free arc: h = {H[ih]:.3f} m, plane angle {A[ia]:.2f} rad, "
-               f"clearance {dense['clearance'] * 1000:.1f} mm ({dense['who']}) with a "
-               f"{margin * 1000:.1f} mm margin")
+        msg = (
+            f"lowest collision-free arc: h = {H[ih]:.3f} m, plane angle {A[ia]:.2f} rad, "
+            f"clearance {dense['clearance'] * 1000:.1f} mm ({dense['who']}) with a "
+            f"{margin * 1000:.1f} mm margin"
+        )
         return finish(True, H[ih], A[ia], dense, None, msg)
 
     # nothing: say what blocks
@@ -1322,8 +1385,10 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
         good = ids >= 0
         if good.any():
             blocking = int(ids[good][np.argmax(cnt[good])])
-            parts.append(f"{_obstacle_name(obs, blocking)} is the closest obstacle on "
-                         f"{int(cnt[good].max())} of {blocked.sum()} blocked arcs")
+            parts.append(
+                f"{_obstacle_name(obs, blocking)} is the closest obstacle on "
+                f"{int(cnt[good].max())} of {blocked.sum()} blocked arcs"
+            )
     if counts["self"] and (blocking is None or counts["self"] > blocked.sum()):
         blocking = -1
         parts.append(f"self-collision rejects {counts['self']} arcs")
@@ -1334,16 +1399,28 @@ def search_arc(q_start, T_goal, obstacles=(), model: RobotModel | str = UR5E, *,
     best = np.where(np.isfinite(g_clear), g_clear, -np.inf)
     if np.isfinite(best).any() and best.max() > -np.inf:
         bh, ba = np.unravel_index(int(np.argmax(best)), best.shape)
-        parts.append(f"the best arc (h = {H[bh]:.3f} m, angle {A[ba]:.2f} rad) clears by "
-                     f"{best[bh, ba] * 1000:.1f} mm")
+        parts.append(
+            f"the best arc (h = {H[bh]:.3f} m, angle {A[ba]:.2f} rad) clears by "
+            f"{best[bh, ba] * 1000:.1f} mm"
+        )
     if goal_res[0] is not None and not goal_ok[0]:
         gr = goal_res[0]
-        k = int(np.argmin(np.minimum(np.asarray(gr.min_distance).ravel(),
-                                     np.asarray(gr.min_self_distance).ravel())))
-        parts.insert(0, f"every arc ends in a configuration within the margin at the goal "
-                        f"({_describe_closest(gr, k, obs)}): move the goal or the obstacle")
-    msg = (f"no collision-free arc among {nh} heights x {na} angles with a {margin * 1000:.1f} mm "
-           "margin: " + "; ".join(parts))
+        k = int(
+            np.argmin(
+                np.minimum(
+                    np.asarray(gr.min_distance).ravel(), np.asarray(gr.min_self_distance).ravel()
+                )
+            )
+        )
+        parts.insert(
+            0,
+            f"every arc ends in a configuration within the margin at the goal "
+            f"({describe_closest(gr, k, obs)}): move the goal or the obstacle",
+        )
+    msg = (
+        f"no collision-free arc among {nh} heights x {na} angles with a {margin * 1000:.1f} mm "
+        "margin: " + "; ".join(parts)
+    )
     return finish(False, blocking=blocking, message=msg)
 
 

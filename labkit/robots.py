@@ -2,14 +2,18 @@
 
 Every number carries its source in ``RobotModel.sources``. DH values are Universal Robots' published
 table ("DH parameters for calculations of kinematics and dynamics", universal-robots.com, article
-on application installation), as transcribed in ``shared/refdata/dh_parameters_ur_all.csv`` with the
-per-row source given there; velocity limits and link radii come from Universal Robots'
+on application installation); velocity limits and link radii come from Universal Robots'
 ROS 2 description (UniversalRobots/Universal_Robots_ROS2_Description, tag 2.4.5,
 ``config/<robot>/joint_limits.yaml`` and ``physical_parameters.yaml``).
 
 Conventions: standard DH, ``T_i = Rz(q_i + theta_offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, in the UR
 controller's ``base`` frame (the frame the pendant and RTDE report; ROS ``base_link`` is a half turn
 about z away from it).
+
+A robot's own (factory) calibration is :mod:`labkit.factory_calibration`. Its names that used to
+live here (``load_calibration``, ``model_from_dh_deltas``, ``model_from_joint_transforms``,
+``flange_offset``, ``CALIBRATION_LINKS``, ``RPY_CONVENTIONS``) are still reachable as
+``robots.<name>``: the module forwards them on first use, without importing kinematics itself.
 """
 
 from __future__ import annotations
@@ -19,23 +23,31 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["RobotModel", "get_model", "MODEL_NAMES", "UR5E",
-           "UR3E", "UR10E", "UR16E", "UR20", "UR30", "UR3", "UR5", "UR10"]
+from ._checks import readonly
+
+__all__ = [
+    "RobotModel",
+    "get_model",
+    "MODEL_NAMES",
+    "UR5E",
+    "UR3E",
+    "UR10E",
+    "UR16E",
+    "UR20",
+    "UR30",
+    "UR3",
+    "UR5",
+    "UR10",
+]
 
 _DH_SOURCE = (
     "Universal Robots, 'DH parameters for calculations of kinematics and dynamics' "
-    "(universal-robots.com); transcribed in shared/refdata/dh_parameters_ur_all.csv"
+    "(universal-robots.com)"
 )
 _ROS2 = "UniversalRobots/Universal_Robots_ROS2_Description 2.4.5 config/{robot}/{file}"
 _LIMIT_SOURCE = "Universal Robots e-Series/CB3 technical specifications: every joint ±360°"
 
 RADIUS_NAMES = ("shoulder", "upper_arm", "elbow", "forearm", "wrist")
-
-
-def _readonly(x) -> np.ndarray:
-    a = np.array(x, dtype=np.float64)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,7 +106,7 @@ class RobotModel:
 
     def __post_init__(self):
         for key in ("a", "d", "alpha", "theta_offset", "q_min", "q_max", "qd_max", "link_masses"):
-            arr = _readonly(getattr(self, key))
+            arr = readonly(getattr(self, key))
             if arr.shape != (6,) or not np.isfinite(arr).all():
                 raise ValueError(f"{key}: expected 6 finite values, got shape {arr.shape}")
             object.__setattr__(self, key, arr)
@@ -132,8 +144,10 @@ class RobotModel:
         return f"RobotModel({self.name!r}, kind={self.kind!r})"
 
 
-# name: (d1, a2, a3, d4, d5, d6), masses (links 1..6), joint speed limits [deg/s] (ROS2 joint_limits),
-# hand-measured radii (or None), shoulder/elbow offsets (ROS2 physical_parameters), rated payload [kg]
+# fmt: off
+# name: (d1, a2, a3, d4, d5, d6), masses (links 1..6), joint speed limits [deg/s] (ROS2
+# joint_limits), hand-measured radii (or None), shoulder/elbow offsets (ROS2 physical_parameters),
+# rated payload [kg]
 _TABLE = {
     "ur3e": ((0.15185, -0.24355, -0.2132, 0.13105, 0.08535, 0.0921),
              (1.98, 3.4445, 1.437, 0.871, 0.805, 0.261),
@@ -165,6 +179,7 @@ _TABLE = {
 }
 _MEASURED_RADII = {"shoulder": 0.060, "upper_arm": 0.054, "elbow": 0.060, "forearm": 0.040,
                    "wrist": 0.045}
+# fmt: on
 _UR5E_D4 = 0.1333
 
 
@@ -173,13 +188,16 @@ def _build(name: str) -> RobotModel:
     ros = name if name != "ur5" else "ur5"
     if measured:
         radii = dict(_MEASURED_RADII)
-        radii_src = _ROS2.format(robot=ros, file="physical_parameters.yaml") + " (manually measured)"
+        radii_src = (
+            _ROS2.format(robot=ros, file="physical_parameters.yaml") + " (manually measured)"
+        )
     else:
         scale = d4 / _UR5E_D4
         radii = {k: round(v * scale, 4) for k, v in _MEASURED_RADII.items()}
         radii_src = (
             "estimate: UR5e hand-measured radii scaled by d4/d4_UR5e = "
-            f"{scale:.3f} (the ROS 2 description marks its radii for this model 'from UR5, don't use')"
+            f"{scale:.3f} (the ROS 2 description marks its radii for this model "
+            "'from UR5, don't use')"
         )
     sources = {
         "dh": _DH_SOURCE,
@@ -243,456 +261,30 @@ def get_model(name) -> RobotModel:
 
 
 # --------------------------------------------------------------------------------------------
-# factory calibration: calibrated kinematics from calibration.conf or ur_calibration YAML
+# compatibility path: the factory-calibration names that moved to labkit.factory_calibration
 # --------------------------------------------------------------------------------------------
-#
-# Every UR arm leaves the factory with its own kinematic calibration. Two public forms exist:
-#
-# * the controller's ``calibration.conf``: DH deltas ``delta_theta, delta_a, delta_d, delta_alpha``
-#   that are added to the nominal table (theta_i + dtheta_i, a_i + da_i, d_i + dd_i, alpha_i +
-#   dalpha_i); UniversalRobots/Universal_Robots_ROS2_Driver ur_calibration/doc/algorithm.rst lists
-#   such a "real robot" table, equal to the nominal UR10e table plus the deltas of the driver's
-#   test ur_calibration/test/calibration_test.cpp (set 3). Near-parallel axes 2-3-4 make d2, d3
-#   (and d4) huge with opposite signs: that is the exact DH description of slightly skew axes.
-# * ur_calibration's YAML (Universal_Robots_ROS_Driver / ROS2_Driver): for each joint the fixed
-#   transform (x, y, z, roll, pitch, yaw) that precedes its rotation about its own z axis, after
-#   the driver has moved the huge d offsets back onto the arm ("correction", same algorithm.rst).
-#   The angles come from Eigen's ``eulerAngles(0, 1, 2)`` (ur_calibration/src/calibration.cpp,
-#   ``toYaml``), i.e. R = Rx(roll) Ry(pitch) Rz(yaw), *not* the URDF order Rz(yaw) Ry(pitch)
-#   Rx(roll) that ur_description reads them with. Evidence in the files themselves: the chain
-#   structure implies that each joint's translation minus its x part lies along that joint's z
-#   axis; with the Eigen reading this holds to 4e-17 m in every published file, with the URDF
-#   reading it fails (by 3e-4 m in the wrist_1 entry of brenhertel/pearl_ur5e). For the
-#   well-formed public files the two readings move the flange by micrometres only.
-#
-# A YAML chain is turned back into a standard DH table exactly: forward kinematics depends only on
-# the six joint axes (lines) and the flange frame at q = 0 (product of exponentials), and the
-# standard DH frames are built from those lines (common normals). The table differs from the
-# controller's deltas (DH is not unique along parallel axes) but has the same forward kinematics.
-
-CALIBRATION_LINKS = ("shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3")
-RPY_CONVENTIONS = ("ur_calibration", "urdf")
-_ATAN_FIX = (
-    "ur_calibration releases before the 2024 atan/atan2 fix (Universal_Robots_ROS_Driver PR 704, "
-    "Universal_Robots_ROS2_Driver PR 1017) wrote files whose zero-pose flange is up to ~1 m off; "
-    "extract the calibration again with a current driver, or check that `nominal` is this "
-    "robot's model"
-)
-
-__all__ += [
+# ``robots.load_calibration`` and ``from labkit.robots import flange_offset`` keep working: the
+# module __getattr__ (PEP 562) forwards these names on first access. factory_calibration imports
+# this module (and kinematics), so it is imported here only then, never at import time. New code
+# imports the names from labkit.factory_calibration.
+_FORWARDED = (
     "CALIBRATION_LINKS",
     "RPY_CONVENTIONS",
     "load_calibration",
     "model_from_dh_deltas",
     "model_from_joint_transforms",
     "flange_offset",
-]
+)
+__all__ += list(_FORWARDED)
 
 
-def _wrap_pi(x):
-    w = np.mod(np.asarray(x, dtype=np.float64) + np.pi, 2 * np.pi) - np.pi
-    return np.where(w <= -np.pi, w + 2 * np.pi, w)
+def __getattr__(name):
+    if name in _FORWARDED:
+        from . import factory_calibration
+
+        return getattr(factory_calibration, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def _six(x, name: str) -> np.ndarray:
-    from ._checks import check_vectors
-
-    arr = check_vectors(x, name, 6)
-    if arr.shape != (6,):
-        raise ValueError(f"{name}: expected shape (6,), got {arr.shape}")
-    return arr
-
-
-def flange_offset(model, nominal=None, q=None):
-    """Distance and rotation angle between a model's flange and its nominal flange.
-
-    Parameters
-    ----------
-    model : RobotModel
-        Usually a calibrated model.
-    nominal : RobotModel or str, optional
-        Reference table; default ``model.nominal`` (or UR5e when that is ``None``).
-    q : array_like, shape (..., 6), optional
-        Joint angles [rad]; default the zero pose.
-
-    Returns
-    -------
-    distance : ndarray, shape (...)
-        Flange position difference [m].
-    angle : ndarray, shape (...)
-        Flange orientation difference [rad].
-
-    Examples
-    --------
-    >>> d, ang = flange_offset(UR5E, UR5E)
-    >>> float(d), float(ang)
-    (0.0, 0.0)
-    """
-    from .kinematics import fk
-    from .transforms import rotation_angle
-
-    model = get_model(model)
-    ref = get_model(nominal) if nominal is not None else (model.nominal or UR5E)
-    q = np.zeros(6) if q is None else q
-    Ta, Tb = fk(q, model), fk(q, ref)
-    dist = np.linalg.norm(Ta[..., :3, 3] - Tb[..., :3, 3], axis=-1)
-    return dist, rotation_angle(Ta[..., :3, :3], Tb[..., :3, :3])
-
-
-def _checked_calibrated(model: RobotModel, what: str, max_offset_mm: float,
-                        max_offset_deg: float) -> RobotModel:
-    """Reject a calibration whose zero-pose flange is far from nominal (a broken file)."""
-    dist, ang = flange_offset(model, model.nominal)
-    dist_mm, ang_deg = float(dist) * 1e3, float(np.rad2deg(ang))
-    if not (dist_mm <= max_offset_mm and ang_deg <= max_offset_deg):
-        raise ValueError(
-            f"{what}: expected the zero-pose flange within {max_offset_mm:g} mm and "
-            f"{max_offset_deg:g}° of nominal {model.nominal.name} (a factory calibration moves it "
-            f"by a few mm), got {dist_mm:.1f} mm and {ang_deg:.2f}°. {_ATAN_FIX}"
-        )
-    return model
-
-
-def _calibrated(nominal: RobotModel, theta, d, a, alpha, source: str) -> RobotModel:
-    from dataclasses import replace
-
-    sources = dict(nominal.sources)
-    sources["dh"] = (f"factory calibration ({source}) of a {nominal.name}; nominal table: "
-                     f"{nominal.sources.get('dh', '?')}")
-    sources["calibration"] = source
-    return replace(nominal, name=f"{nominal.name}-calibrated", a=a, d=d, alpha=alpha,
-                   theta_offset=theta, sources=sources, kind="calibrated", nominal=nominal)
-
-
-def _nominal_arg(nominal) -> RobotModel:
-    m = get_model(nominal)
-    if m.kind != "nominal":
-        raise ValueError(f"nominal: expected a published (nominal) model, got kind {m.kind!r}")
-    return m
-
-
-def model_from_dh_deltas(delta_theta, delta_a, delta_d, delta_alpha, nominal=UR5E, *,
-                         source: str = "DH deltas", max_offset_mm: float = 10.0,
-                         max_offset_deg: float = 2.0) -> RobotModel:
-    r"""Calibrated model: a nominal DH table with a robot's factory deltas added.
-
-    Parameters
-    ----------
-    delta_theta, delta_a, delta_d, delta_alpha : array_like, shape (6,)
-        The controller's calibration deltas [rad, m, m, rad] (``calibration.conf``).
-    nominal : RobotModel or str, optional
-        The published table of this robot type (default UR5e).
-    source : str, optional
-        Where the deltas come from (kept in ``sources``).
-    max_offset_mm, max_offset_deg : float, optional
-        Largest accepted distance [mm] and rotation [deg] of the zero-pose flange from nominal.
-
-    Returns
-    -------
-    RobotModel
-        ``kind="calibrated"``, ``nominal`` set; :func:`labkit.kinematics.fk`, ``jacobian`` and
-        ``ik`` evaluate it by the plain DH product.
-
-    Raises
-    ------
-    ValueError
-        When the zero-pose flange is farther from nominal than the limits (a broken file).
-
-    Notes
-    -----
-    .. math:: \theta_i = \theta_i^{nom} + \delta\theta_i,\quad a_i = a_i^{nom} + \delta a_i,\quad
-              d_i = d_i^{nom} + \delta d_i,\quad \alpha_i = \alpha_i^{nom} + \delta\alpha_i
-
-    Examples
-    --------
-    >>> m = model_from_dh_deltas(np.zeros(6), [0, 1e-3, 0, 0, 0, 0], np.zeros(6), np.zeros(6))
-    >>> m.kind, m.name, round(float(m.a[1] - UR5E.a[1]), 9)
-    ('calibrated', 'ur5e-calibrated', 0.001)
-    """
-    nom = _nominal_arg(nominal)
-    dt, da = _six(delta_theta, "delta_theta"), _six(delta_a, "delta_a")
-    dd, dal = _six(delta_d, "delta_d"), _six(delta_alpha, "delta_alpha")
-    m = _calibrated(nom, nom.theta_offset + dt, nom.d + dd, nom.a + da, nom.alpha + dal, source)
-    return _checked_calibrated(m, source, max_offset_mm, max_offset_deg)
-
-
-def _chain_fk(T_joints: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Flange pose of the URDF-form chain prod_i T_joints[i] Rz(q_i), q shape (n, 6)."""
-    from .transforms import rot_z
-
-    T = np.broadcast_to(np.eye(4), q.shape[:-1] + (4, 4)).copy()
-    Rz = np.zeros(q.shape[:-1] + (4, 4))
-    Rz[..., 3, 3] = 1.0
-    for i in range(6):
-        Rz[..., :3, :3] = rot_z(q[..., i])
-        T = T @ T_joints[i] @ Rz
-    return T
-
-
-def _dh_from_axes(J: np.ndarray, nominal: RobotModel, parallel_tol: float):
-    """Standard DH (theta, d, a, alpha) of joint frames ``J`` (6, 4, 4) at q = 0.
-
-    ``J[i]`` has its z axis on joint i+1's axis and its origin on that axis; ``J[5]`` is the flange.
-    DH frame 0 is the base; row i builds frame i+1 on the common normal of axes i+1 and i+2, the
-    sign of x chosen so that (alpha, a) stay closest to the nominal table.
-    """
-    o, x, z = np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
-    out = np.zeros((4, 6))  # theta, d, a, alpha
-    for i in range(5):
-        pn, zn = J[i + 1, :3, 3], J[i + 1, :3, 2]
-        n = np.cross(z, zn)
-        s = float(np.linalg.norm(n))
-        w = pn - o
-        if s > parallel_tol:
-            # closest points o + t z and pn + u zn of the two skew lines
-            f1 = o + np.dot(np.cross(w, zn), n) / s**2 * z
-            f2 = pn + np.dot(np.cross(w, z), n) / s**2 * zn
-            xs = n / s
-        else:
-            # parallel axes: the common normal through o (d = 0), as the UR tables do
-            f1 = o
-            f2 = pn - np.dot(w, z) / np.dot(zn, z) * zn
-            r = f2 - f1
-            r = r - np.dot(r, z) * z
-            nr = float(np.linalg.norm(r))
-            xs = r / nr if nr > 1e-12 else x
-        best = None
-        for xc in (xs, -xs):
-            p = np.array([
-                np.arctan2(np.dot(np.cross(x, xc), z), np.dot(x, xc)),
-                np.dot(f1 - o, z),
-                np.dot(f2 - f1, xc),
-                np.arctan2(np.dot(np.cross(z, zn), xc), np.dot(z, zn)),
-            ])
-            cost = (abs(float(_wrap_pi(p[3] - nominal.alpha[i]))) + abs(p[2] - nominal.a[i])
-                    + 1e-3 * abs(float(_wrap_pi(p[0] - nominal.theta_offset[i]))))
-            if best is None or cost < best[0]:
-                best = (cost, p, xc)
-        out[:, i] = best[1]
-        o, x, z = f2, best[2], zn
-    xm, om = J[5, :3, 0], J[5, :3, 3]
-    out[:, 5] = (np.arctan2(np.dot(np.cross(x, xm), z), np.dot(x, xm)), np.dot(om - o, z), 0.0, 0.0)
-    return out
-
-
-def model_from_joint_transforms(T_joints, nominal=UR5E, *, source: str = "joint transforms",
-                                max_offset_mm: float = 10.0, max_offset_deg: float = 2.0,
-                                parallel_tol: float = 1e-9) -> RobotModel:
-    r"""Calibrated DH model of a URDF-form chain (one fixed transform before each joint).
-
-    Parameters
-    ----------
-    T_joints : array_like, shape (6, 4, 4)
-        ``T_joints[i]`` is the pose of joint i+1's frame in the previous joint's (rotated) frame,
-        so that :math:`T_{base,flange}(q) = \prod_i T_i R_z(q_i)`, as in ur_calibration's YAML
-        (``base`` = the UR controller base, ROS ``base_link_inertia``; flange = ROS ``tool0``).
-    nominal : RobotModel or str, optional
-        The published table of this robot type (default UR5e); it picks the DH sign choices and
-        is the reference of the sanity check.
-    source : str, optional
-        Where the chain comes from (kept in ``sources``).
-    max_offset_mm, max_offset_deg : float, optional
-        Largest accepted distance [mm] and rotation [deg] of the zero-pose flange from nominal.
-    parallel_tol : float, optional
-        Axes whose directions differ by less than this [rad] are treated as parallel (common
-        normal through the previous origin); the error this makes is below parallel_tol times the
-        arm length.
-
-    Returns
-    -------
-    RobotModel
-        Standard DH table with the same forward kinematics as the chain (checked to 1e-9 m and
-        1e-9 rad on 16 joint vectors), ``kind="calibrated"``.
-
-    Raises
-    ------
-    ValueError
-        When the first joint's axis is not the base z axis (no DH table without a base
-        transform can describe it), or when the zero-pose flange is far from nominal.
-
-    Examples
-    --------
-    >>> from labkit.transforms import transform_from_rp, rot_x
-    >>> T = np.stack([transform_from_rp(np.eye(3), [0, 0, 0.1625]),
-    ...               transform_from_rp(rot_x(np.pi / 2), [0, 0, 0]),
-    ...               transform_from_rp(np.eye(3), [-0.425, 0, 0]),
-    ...               transform_from_rp(np.eye(3), [-0.3922, 0, 0.1333]),
-    ...               transform_from_rp(rot_x(np.pi / 2), [0, -0.0997, 0]),
-    ...               transform_from_rp(rot_x(-np.pi / 2), [0, 0.0996, 0])])
-    >>> m = model_from_joint_transforms(T)
-    >>> float(flange_offset(m, UR5E, q=[0.1, -1.2, 1.1, -0.9, 1.4, 0.2])[0]) < 1e-12
-    True
-    """
-    from ._checks import check_positive, check_transforms
-
-    nom = _nominal_arg(nominal)
-    F = check_transforms(T_joints, "T_joints")
-    if F.shape != (6, 4, 4):
-        raise ValueError(f"T_joints: expected shape (6, 4, 4), got {F.shape}")
-    parallel_tol = check_positive(parallel_tol, "parallel_tol")
-    J = np.empty((6, 4, 4))
-    J[0] = F[0]
-    for i in range(1, 6):
-        J[i] = J[i - 1] @ F[i]
-    if abs(J[0, 2, 2] - 1.0) > 1e-12 or np.hypot(J[0, 0, 3], J[0, 1, 3]) > 1e-9:
-        raise ValueError(
-            f"T_joints[0]: expected the first joint's axis on the base z axis (rotation about z "
-            f"and translation along z only), got axis {J[0, :3, 2].round(9).tolist()} through "
-            f"{J[0, :3, 3].round(9).tolist()}; a DH table cannot describe a base offset"
-        )
-    theta, d, a, alpha = _dh_from_axes(J, nom, parallel_tol)
-    m = _calibrated(nom, _wrap_pi(theta), d, a, alpha, source)
-    # self-check: same forward kinematics as the chain (guards against non-rigid input)
-    from .kinematics import fk
-    from .transforms import rotation_angle
-
-    q = np.random.default_rng(0).uniform(-np.pi, np.pi, (16, 6))
-    Tc, Tm = _chain_fk(F, q), fk(q, m)
-    dp = float(np.abs(Tc[:, :3, 3] - Tm[:, :3, 3]).max())
-    dr = float(rotation_angle(Tc[:, :3, :3], Tm[:, :3, :3]).max())
-    if dp > 1e-9 or dr > 1e-9:
-        raise ValueError(f"T_joints: the DH table reproduces the chain only to {dp:.2g} m and "
-                         f"{dr:.2g} rad; expected rigid joint transforms")
-    return _checked_calibrated(m, source, max_offset_mm, max_offset_deg)
-
-
-def _parse_conf(text: str, what: str) -> dict:
-    """delta_* lists (and calibration_status) from a controller calibration.conf."""
-    import configparser
-
-    cp = configparser.ConfigParser(inline_comment_prefixes=("#", ";"), interpolation=None,
-                                   strict=False)
-    try:
-        cp.read_string(text)
-    except configparser.Error as exc:
-        raise ValueError(f"{what}: expected an INI-style calibration.conf, got: {exc}") from exc
-    keys = ("delta_theta", "delta_a", "delta_d", "delta_alpha")
-    for sec in cp.sections():
-        if all(k in cp[sec] for k in keys):
-            out = {"section": sec, "status": cp[sec].get("calibration_status", "").strip()}
-            for k in keys:
-                raw = cp[sec][k].strip()
-                if not (raw.startswith("[") and raw.endswith("]")):
-                    raise ValueError(f"{what}: {k}: expected a list [v1, ..., v6], got {raw!r}")
-                try:
-                    vals = [float(v) for v in raw[1:-1].split(",") if v.strip()]
-                except ValueError as exc:
-                    raise ValueError(f"{what}: {k}: expected numbers, got {raw!r}") from exc
-                if len(vals) != 6:
-                    raise ValueError(f"{what}: {k}: expected 6 values, got {len(vals)}")
-                out[k] = np.array(vals)
-            return out
-    raise ValueError(f"{what}: expected a section with {', '.join(keys)} (the controller's "
-                     f"calibration.conf has them under [mounting]), found sections {cp.sections()}")
-
-
-def _parse_yaml(text: str, what: str, convention: str) -> tuple[np.ndarray, str]:
-    """Joint transforms (6, 4, 4) and hash of an ur_calibration YAML file."""
-    from .transforms import matrix_from_rpy, rot_x, rot_y, rot_z
-
-    try:
-        import yaml  # PyYAML, safe_load only (no object construction)
-    except ImportError as exc:  # pragma: no cover - PyYAML ships with JupyterLab
-        raise ImportError("load_calibration: reading ur_calibration YAML needs PyYAML "
-                          "(pip install pyyaml)") from exc
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{what}: expected YAML, got a parse error: {exc}") from exc
-    kin = doc.get("kinematics") if isinstance(doc, dict) else None
-    if not isinstance(kin, dict):
-        raise ValueError(f"{what}: expected a top-level 'kinematics' mapping (ur_calibration "
-                         f"output), got {type(doc).__name__}")
-    T = np.zeros((6, 4, 4))
-    for i, link in enumerate(CALIBRATION_LINKS):
-        entry = kin.get(link)
-        if not isinstance(entry, dict):
-            raise ValueError(f"{what}: kinematics.{link}: expected a mapping with x, y, z, roll, "
-                             f"pitch, yaw, got {entry!r}")
-        try:
-            x, y, z, r, p, yw = (float(entry[k]) for k in ("x", "y", "z", "roll", "pitch", "yaw"))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"{what}: kinematics.{link}: expected numbers x, y, z, roll, pitch, "
-                             f"yaw, got {entry!r}") from exc
-        if convention == "ur_calibration":
-            R = rot_x(r) @ rot_y(p) @ rot_z(yw)
-        else:
-            R = matrix_from_rpy([r, p, yw])
-        T[i, :3, :3], T[i, :3, 3], T[i, 3, 3] = R, (x, y, z), 1.0
-    return T, str(kin.get("hash", ""))
-
-
-def load_calibration(path, nominal=UR5E, *, convention: str = "ur_calibration",
-                     max_offset_mm: float = 10.0, max_offset_deg: float = 2.0) -> RobotModel:
-    """Load a robot's factory calibration (controller ``calibration.conf`` or ur_calibration YAML).
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        A ``.conf`` file with ``delta_theta, delta_a, delta_d, delta_alpha`` (the controller's
-        ``calibration.conf``, section ``[mounting]``) or a YAML file with a ``kinematics`` mapping
-        of x, y, z, roll, pitch, yaw per joint (``ur_calibration``'s ``my_robot_calibration.yaml``).
-        The form is recognised from the content. The file is only read.
-    nominal : RobotModel or str, optional
-        The published table of this robot type (default UR5e).
-    convention : {"ur_calibration", "urdf"}, optional
-        How YAML angles are composed: ``"ur_calibration"`` (default) is how the tool writes them,
-        R = Rx(roll) Ry(pitch) Rz(yaw) (Eigen ``eulerAngles(0, 1, 2)``); ``"urdf"`` is how
-        ur_description reads them, R = Rz(yaw) Ry(pitch) Rx(roll) (see the notes above this
-        function in the source). Ignored for ``.conf`` files.
-    max_offset_mm, max_offset_deg : float, optional
-        Largest accepted distance [mm] and rotation [deg] of the zero-pose flange from nominal.
-
-    Returns
-    -------
-    RobotModel
-        ``kind="calibrated"``, ``nominal`` set, ``sources["calibration"]`` naming the file (and
-        the YAML hash). A ``.conf`` gives the nominal table plus the deltas; a YAML file gives the
-        exact DH equivalent of its chain (:func:`model_from_joint_transforms`).
-
-    Raises
-    ------
-    ValueError
-        For a file of neither form, or when the zero-pose flange is farther from nominal than the
-        limits (e.g. files written by ur_calibration before its 2024 atan/atan2 fix).
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> text = "[mounting]\\n" + "".join(f"{k} = [0, 0, 0, 0, 0, 0]\\n" for k in
-    ...     ("delta_theta", "delta_a", "delta_d", "delta_alpha"))
-    >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     p = pathlib.Path(tmp) / "calibration.conf"
-    ...     _ = p.write_text(text)
-    ...     m = load_calibration(p)
-    >>> m.kind, float(flange_offset(m)[0])
-    ('calibrated', 0.0)
-    """
-    import os
-    from pathlib import Path
-
-    if not isinstance(path, str | os.PathLike):
-        raise TypeError(f"path: expected a str or os.PathLike, got {type(path).__name__}")
-    if convention not in RPY_CONVENTIONS:
-        raise ValueError(f"convention: expected one of {RPY_CONVENTIONS}, got {convention!r}")
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"path: expected a text file, got undecodable bytes in {p}") from exc
-    nom = _nominal_arg(nominal)
-    what = f"calibration file {p.name}"
-    if "delta_theta" in text:
-        c = _parse_conf(text, what)
-        status = f", calibration_status {c['status']}" if c["status"] else ""
-        src = f"{p.name} (controller calibration.conf, [{c['section']}]{status})"
-        return model_from_dh_deltas(c["delta_theta"], c["delta_a"], c["delta_d"],
-                                    c["delta_alpha"], nom, source=src,
-                                    max_offset_mm=max_offset_mm, max_offset_deg=max_offset_deg)
-    if "kinematics" in text:
-        T, h = _parse_yaml(text, what, convention)
-        src = f"{p.name} (ur_calibration YAML{', ' + h if h else ''}, {convention} angles)"
-        return model_from_joint_transforms(T, nom, source=src, max_offset_mm=max_offset_mm,
-                                           max_offset_deg=max_offset_deg)
-    raise ValueError(f"path: expected a calibration.conf (delta_theta, ...) or an ur_calibration "
-                     f"YAML (kinematics: ...), got neither in {p}")
+def __dir__():
+    return sorted(set(globals()) | set(_FORWARDED))

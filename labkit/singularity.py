@@ -23,27 +23,36 @@ Functions
     Where a sampled joint path crosses a singular set or comes within tolerance of one, with the
     crossing located between samples.
 :func:`vector_parallel`, :func:`vector_parallel_path`
-    The 2020 project's "vector-parallel" test (work report §8), re-implemented as described so that
-    it can be compared with the closed form: it agrees for the wrist and the elbow and fails for
-    the shoulder, whose plane it fixes at x = 0 instead of turning it with joint 1.
+    The 2020 code's "vector-parallel" test (its ``Singularity()``), re-implemented so that it can
+    be compared with the closed form: it agrees for the wrist and the elbow and fails for the
+    shoulder, whose plane it fixes at x = 0 instead of turning it with joint 1.
 :func:`manipulability_ellipsoids`
     Translational velocity ellipsoids from the linear rows of :func:`labkit.kinematics.jacobian`,
     as arrays and a triangle mesh for a plotly ``Mesh3d``.
 :func:`manipulability_map`
     The gauges, |det J| and the translational isotropy over a horizontal grid of tool positions
     at one tool orientation (IK on one branch, or the best branch at each point).
+:func:`singular_tolerances`
+    The three margins as one tuple (how :mod:`labkit.path` and :mod:`labkit.urscript` read their
+    ``singular_tol`` argument).
 """
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
-from ._checks import as_float_array, check_joints, check_positive, check_rotations
+from . import _threads
+from ._checks import (
+    as_float_array,
+    check_joints,
+    check_positive,
+    check_rotations,
+    check_shape,
+    freeze,
+)
 from .kinematics import jacobian, joint_frames, tcp_transform
 from .robots import UR5E, RobotModel, get_model
 
@@ -66,6 +75,7 @@ __all__ = [
     "MAP_MEASURES",
     "ManipulabilityMap",
     "manipulability_map",
+    "singular_tolerances",
 ]
 
 #: The three singularity kinds, in the order used by :attr:`Singularities.nearest`.
@@ -84,38 +94,19 @@ TOL_WRIST = 0.1
 #: e-Series Script Manual, ``movel`` v = 0.25 m/s; speed limit: ``RobotModel.qd_max``.)
 TOL_SHOULDER_M = 0.08
 
-_ORIGINAL_TOL = 0.2  # the 2020 code's threshold for every test (inventory §14)
+_ORIGINAL_TOL = 0.2  # the 2020 code's threshold for every one of its three tests
 
 
 _CHUNK = 8192  # rows per block: a block's temporaries stay in cache
-_THREADS = max(1, min(2, os.cpu_count() or 1))
-_POOL: ThreadPoolExecutor | None = None
 
 
 def _run_chunked(fn, n: int, chunk: int = _CHUNK) -> None:
-    """Call ``fn(lo, hi)`` over [0, n) in blocks of ``chunk``; large n on two threads.
-
-    numpy's ufuncs release the GIL, so blocks run in parallel. Shared by labkit.workspace.
-    """
-    global _POOL
-    starts = range(0, n, chunk)
-    if n <= 8 * chunk or _THREADS == 1:
-        for s in starts:
-            fn(s, min(s + chunk, n))
-        return
-    if _POOL is None:
-        _POOL = ThreadPoolExecutor(max_workers=_THREADS, thread_name_prefix="labkit-sing")
-    for f in [_POOL.submit(fn, s, min(s + chunk, n)) for s in starts]:
-        f.result()
+    """Call ``fn(lo, hi)`` over [0, n) in blocks of ``chunk``; large n on labkit's threads."""
+    _threads.run_chunked(fn, n, chunk=chunk, parallel_above=8 * chunk)
 
 
 def _model(model) -> RobotModel:
     return get_model(model)
-
-
-def _readonly(*arrays):
-    for a in arrays:
-        a.setflags(write=False)
 
 
 # --------------------------------------------------------------------------------------------
@@ -222,7 +213,7 @@ def gauges(q, model: RobotModel | str = UR5E) -> Gauges:
 
     _run_chunked(run, n)
     out = [x.reshape(batch) for x in (E, W, S, D)]
-    _readonly(*out)
+    freeze(*out)
     return Gauges(*out)
 
 
@@ -280,6 +271,39 @@ def _tolerances(tol_elbow, tol_wrist, tol_shoulder_m) -> tuple:
     )
 
 
+def singular_tolerances(singular_tol=None, name: str = "singular_tol") -> tuple:
+    """The three singularity margins as floats: those given, or labkit's defaults.
+
+    Parameters
+    ----------
+    singular_tol : array_like, shape (3,), optional
+        (|sin q3|, |sin q5|, shoulder [m]), each > 0; ``None`` gives
+        (:data:`TOL_ELBOW`, :data:`TOL_WRIST`, :data:`TOL_SHOULDER_M`).
+    name : str, optional
+        Argument name for the error message.
+
+    Returns
+    -------
+    tol : tuple of 3 float
+
+    Examples
+    --------
+    >>> singular_tolerances()
+    (0.1, 0.1, 0.08)
+    >>> singular_tolerances([0.05, 0.05, 0.02])
+    (0.05, 0.05, 0.02)
+    """
+    if singular_tol is None:
+        return (TOL_ELBOW, TOL_WRIST, TOL_SHOULDER_M)
+    tol = as_float_array(singular_tol, name)
+    if tol.shape != (3,) or not np.isfinite(tol).all() or np.any(tol <= 0):
+        raise ValueError(
+            f"{name}: expected 3 positive numbers (|sin q3|, |sin q5|, shoulder [m]), "
+            f"got {np.asarray(singular_tol).tolist()}"
+        )
+    return tuple(float(x) for x in tol)
+
+
 def classify(
     q,
     model: RobotModel | str = UR5E,
@@ -328,8 +352,21 @@ def classify(
 # crossings along a path
 # --------------------------------------------------------------------------------------------
 
-_EVENT_COLUMNS = ["path", "kind", "event", "segment", "s", "t", "gauge",
-                  "q1", "q2", "q3", "q4", "q5", "q6"]
+_EVENT_COLUMNS = [
+    "path",
+    "kind",
+    "event",
+    "segment",
+    "s",
+    "t",
+    "gauge",
+    "q1",
+    "q2",
+    "q3",
+    "q4",
+    "q5",
+    "q6",
+]
 
 
 def _bisect(f, lo, hi, f_lo, iters: int = 48):
@@ -460,35 +497,49 @@ def crossings(
         if p_e.size:
             lo, hi = s_f[j_e], s_f[j_e + 1]
             f_lo = np.abs(ga[p_e, j_e]) - tol
-            s_root = _bisect(lambda s, p=p_e, tol=tol: np.abs(gk(p, s)) - tol, lo, hi,
-                             np.where(f_lo <= 0, -1.0, 1.0))
+            s_root = _bisect(
+                lambda s, p=p_e, tol=tol: np.abs(gk(p, s)) - tol,
+                lo,
+                hi,
+                np.where(f_lo <= 0, -1.0, 1.0),
+            )
             entering = inside[p_e, j_e + 1]
             g_root = gk(p_e, s_root)
-            rows.append((p_e, kind, np.where(entering, "enter", "exit"), s_root,
-                         np.sign(g_root) * tol))
+            rows.append(
+                (p_e, kind, np.where(entering, "enter", "exit"), s_root, np.sign(g_root) * tol)
+            )
         p_in = np.nonzero(inside[:, 0])[0]
         if p_in.size:
             rows.append((p_in, kind, "enter", np.zeros(p_in.size), g[p_in, 0]))
 
     if not rows:
-        return pd.DataFrame({c: pd.Series(dtype=d) for c, d in zip(
-            _EVENT_COLUMNS, [int, object, object, int] + [float] * 9, strict=True)})
+        return pd.DataFrame(
+            {
+                c: pd.Series(dtype=d)
+                for c, d in zip(
+                    _EVENT_COLUMNS, [int, object, object, int] + [float] * 9, strict=True
+                )
+            }
+        )
     p_all = np.concatenate([r[0] for r in rows])
     s_all = np.concatenate([r[3] for r in rows])
     q_ev = q_at(p_all, s_all)
     seg = np.minimum(np.floor(s_all).astype(int), n_s - 2)
     t_ev = ts[seg] + (s_all - seg) * (ts[seg + 1] - ts[seg])
-    df = pd.DataFrame({
-        "path": p_all,
-        "kind": np.concatenate([np.full(r[0].size, r[1], dtype=object) for r in rows]),
-        "event": np.concatenate([np.broadcast_to(np.asarray(r[2], dtype=object), r[0].shape)
-                                 for r in rows]),
-        "segment": seg,
-        "s": s_all,
-        "t": t_ev,
-        "gauge": np.concatenate([r[4] for r in rows]),
-        **{f"q{j + 1}": q_ev[:, j] for j in range(6)},
-    })
+    df = pd.DataFrame(
+        {
+            "path": p_all,
+            "kind": np.concatenate([np.full(r[0].size, r[1], dtype=object) for r in rows]),
+            "event": np.concatenate(
+                [np.broadcast_to(np.asarray(r[2], dtype=object), r[0].shape) for r in rows]
+            ),
+            "segment": seg,
+            "s": s_all,
+            "t": t_ev,
+            "gauge": np.concatenate([r[4] for r in rows]),
+            **{f"q{j + 1}": q_ev[:, j] for j in range(6)},
+        }
+    )
     order = {"enter": 0, "cross": 1, "exit": 2}
     df["_o"] = df["event"].map(order)
     df = df.sort_values(["path", "s", "_o", "kind"], kind="stable").drop(columns="_o")
@@ -544,9 +595,9 @@ def vector_parallel(
     tol: float = _ORIGINAL_TOL,
     tol_plane: float = _ORIGINAL_TOL,
 ) -> VectorParallel:
-    r"""The report's vector-parallel singularity test, re-implemented as described (for comparison).
+    r"""The 2020 code's vector-parallel singularity test, re-implemented (for comparison).
 
-    Work report §8 and the original ``Singularity()`` (inventory §14): with the DH frame origins
+    As the 2020 ``Singularity()`` computed it: with the DH frame origins
     :math:`P_0 .. P_5` (frames 1..6; :math:`P_0 = (0, 0, d_1)`),
 
     * **wrist** when :math:`\lVert \hat u(P_3-P_2) \times \hat u(P_5-P_4) \rVert \le` ``tol``;
@@ -582,7 +633,7 @@ def vector_parallel(
     --------
     >>> vp = vector_parallel([[0.5, -1.0, 1.2, -0.7, 1.0, 0.3],
     ...                       [np.pi / 2, -1.0, 1.2, -0.7, 1.0, 0.3]])
-    >>> vp.label.tolist()  # the same arm turned by joint 1: a false "shoulder" (inventory §14)
+    >>> vp.label.tolist()  # the same arm turned by joint 1: a false "shoulder", as in 2020
     ['none', 'shoulder']
     """
     m = _model(model)
@@ -590,10 +641,12 @@ def vector_parallel(
     tol = check_positive(tol, "tol")
     tol_plane = check_positive(tol_plane, "tol_plane")
     P = joint_frames(qa, m)[..., 1:7, :3, 3]  # P0..P5
-    wrist_res = np.linalg.norm(np.cross(_unit(P[..., 3, :] - P[..., 2, :]),
-                                        _unit(P[..., 5, :] - P[..., 4, :])), axis=-1)
-    elbow_res = np.linalg.norm(np.cross(_unit(P[..., 1, :] - P[..., 0, :]),
-                                        _unit(P[..., 2, :] - P[..., 1, :])), axis=-1)
+    wrist_res = np.linalg.norm(
+        np.cross(_unit(P[..., 3, :] - P[..., 2, :]), _unit(P[..., 5, :] - P[..., 4, :])), axis=-1
+    )
+    elbow_res = np.linalg.norm(
+        np.cross(_unit(P[..., 1, :] - P[..., 0, :]), _unit(P[..., 2, :] - P[..., 1, :])), axis=-1
+    )
     d1, d4 = float(m.d[0]), float(m.d[3])
     p1 = np.array([0.0, 0.0, d1])
     p2 = np.array([0.0, d4, d1])
@@ -606,8 +659,9 @@ def vector_parallel(
     wrist = wrist_res <= tol
     elbow = elbow_res <= tol
     label = np.select([shoulder, wrist, elbow], ["shoulder", "wrist", "elbow"], "none")
-    return VectorParallel(wrist_res, elbow_res, plane, shoulder, wrist, elbow,
-                          np.asarray(label, dtype=object))
+    return VectorParallel(
+        wrist_res, elbow_res, plane, shoulder, wrist, elbow, np.asarray(label, dtype=object)
+    )
 
 
 def vector_parallel_path(
@@ -690,8 +744,9 @@ def _unit_sphere(n_lat: int, n_lon: int):
     theta = np.linspace(0.0, np.pi, n_lat + 1)[1:-1]
     phi = np.linspace(0.0, 2 * np.pi, n_lon, endpoint=False)
     st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
-    ring = np.stack([st * np.cos(phi), st * np.sin(phi), np.broadcast_to(ct, (theta.size, n_lon))],
-                    -1).reshape(-1, 3)
+    ring = np.stack(
+        [st * np.cos(phi), st * np.sin(phi), np.broadcast_to(ct, (theta.size, n_lon))], -1
+    ).reshape(-1, 3)
     verts = np.concatenate([[[0.0, 0.0, 1.0]], ring, [[0.0, 0.0, -1.0]]])
     south = verts.shape[0] - 1
     faces = []
@@ -761,8 +816,14 @@ class Ellipsoids:
         nv = verts.shape[0]
         tri = (faces[None, :, :] + nv * np.arange(c.shape[0])[:, None, None]).reshape(-1, 3)
         pts = pts.reshape(-1, 3)
-        return TriangleMesh(pts[:, 0].copy(), pts[:, 1].copy(), pts[:, 2].copy(),
-                            tri[:, 0].copy(), tri[:, 1].copy(), tri[:, 2].copy())
+        return TriangleMesh(
+            pts[:, 0].copy(),
+            pts[:, 1].copy(),
+            pts[:, 2].copy(),
+            tri[:, 0].copy(),
+            tri[:, 1].copy(),
+            tri[:, 2].copy(),
+        )
 
 
 def manipulability_ellipsoids(q, model: RobotModel | str = UR5E, *, tcp=None) -> Ellipsoids:
@@ -810,8 +871,7 @@ def manipulability_ellipsoids(q, model: RobotModel | str = UR5E, *, tcp=None) ->
     U[..., :, 2] = np.where(flip[..., None], -U[..., :, 2], U[..., :, 2])
     radii = np.sqrt(np.clip(w, 0.0, None))
     centres = fk(qa, m, tcp=Ttcp)[..., :3, 3]
-    for a in (centres, U, radii):
-        a.setflags(write=False)
+    freeze(centres, U, radii)
     return Ellipsoids(centres, U, radii)
 
 
@@ -889,15 +949,18 @@ class ManipulabilityMap:
             return self.isotropy
         if name == "nearest":
             return np.min(np.abs(g.stack()) / np.asarray(self.tolerances), axis=-1)
-        return np.abs({"det": g.det, "elbow": g.elbow, "wrist": g.wrist,
-                       "shoulder": g.shoulder}[name])
+        return np.abs(
+            {"det": g.det, "elbow": g.elbow, "wrist": g.wrist, "shoulder": g.shoulder}[name]
+        )
 
 
 def _grid_axis(v, name: str) -> np.ndarray:
     arr = as_float_array(v, name)
     if arr.ndim != 1 or arr.size < 2 or not np.isfinite(arr).all() or np.any(np.diff(arr) <= 0):
-        raise ValueError(f"{name}: expected a strictly increasing 1-D array of at least 2 finite "
-                         f"coordinates [m], got shape {arr.shape}")
+        raise ValueError(
+            f"{name}: expected a strictly increasing 1-D array of at least 2 finite "
+            f"coordinates [m], got shape {arr.shape}"
+        )
     return arr
 
 
@@ -965,11 +1028,10 @@ def manipulability_map(
     zf = float(as_float_array(z, "z"))
     if not np.isfinite(zf):
         raise ValueError(f"z: expected a finite height [m], got {zf}")
-    Rm = check_rotations(R, "R")
-    if Rm.shape != (3, 3):
-        raise ValueError(f"R: expected one rotation of shape (3, 3), got {Rm.shape}")
-    if slot is not None and (isinstance(slot, bool) or not isinstance(slot, int | np.integer)
-                             or not 0 <= slot <= 7):
+    Rm = check_rotations(check_shape(R, "R", (3, 3)), "R")
+    if slot is not None and (
+        isinstance(slot, bool) or not isinstance(slot, int | np.integer) or not 0 <= slot <= 7
+    ):
         raise ValueError(f"slot: expected an IK slot 0..7 or None, got {slot!r}")
     tols = _tolerances(tol_elbow, tol_wrist, tol_shoulder_m)
     Ttcp = tcp_transform(tcp)
@@ -999,6 +1061,7 @@ def manipulability_map(
     iso = iso * nan
     slots = np.where(reach, best, -1)
     xs, ys, Rm = xs.copy(), ys.copy(), Rm.copy()
-    _readonly(xs, ys, Rm, q, slots, reach, iso, g.elbow, g.wrist, g.shoulder, g.det)
-    return ManipulabilityMap(xs, ys, zf, Rm, None if slot is None else int(slot), q, slots, reach,
-                             g, iso, tols)
+    freeze(xs, ys, Rm, q, slots, reach, iso, g.elbow, g.wrist, g.shoulder, g.det)
+    return ManipulabilityMap(
+        xs, ys, zf, Rm, None if slot is None else int(slot), q, slots, reach, g, iso, tols
+    )

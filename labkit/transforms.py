@@ -8,7 +8,7 @@ Conventions
 * Roll-pitch-yaw is the URDF ``<origin rpy>`` convention:
   :math:`R = R_z(\text{yaw})\,R_y(\text{pitch})\,R_x(\text{roll})` (fixed axes x, then y, then z).
   (``ur_calibration`` writes its YAML angles with Eigen's ``eulerAngles(0, 1, 2)``, i.e.
-  :math:`R_x R_y R_z`; :func:`labkit.robots.load_calibration` reads them that way.)
+  :math:`R_x R_y R_z`; :func:`labkit.factory_calibration.load_calibration` reads them that way.)
 * Quaternions are scalar-last ``(x, y, z, w)`` as ROS messages carry them.
 
 Choice at angle π: a rotation by π about ``u`` equals one about ``-u``. ``rotvec_from_matrix``
@@ -40,6 +40,7 @@ __all__ = [
     "rot_x",
     "rot_y",
     "rot_z",
+    "wrap_angle",
 ]
 
 
@@ -196,12 +197,16 @@ def matrix_from_quat_xyzw(quat) -> np.ndarray:
     )
 
 
-def rotvec_from_matrix(R) -> np.ndarray:
+def rotvec_from_matrix(R, *, check: bool = True) -> np.ndarray:
     r"""UR rotation vector (axis times angle, angle in [0, π]) of a rotation matrix.
 
     Parameters
     ----------
     R : array_like, shape (..., 3, 3)
+    check : bool, optional
+        Check that ``R`` holds rotation matrices (the default). Code that has just made ``R`` as
+        a product of rotations may pass ``False`` to skip the check (a float64 array is then
+        required and not converted).
 
     Returns
     -------
@@ -210,16 +215,17 @@ def rotvec_from_matrix(R) -> np.ndarray:
     Notes
     -----
     Through the quaternion :math:`(v, w)`, :math:`w \ge 0`:
-    :math:`r = 2\,\operatorname{atan2}(\lVert v\rVert, w)\, v / \lVert v \rVert`, which is exact near
-    0 (series :math:`r \approx 2 v / w`) and near π. At exactly π the sign is ambiguous; the vector
-    with its first non-zero component positive is returned.
+    :math:`r = 2\,\operatorname{atan2}(\lVert v\rVert, w)\, v / \lVert v \rVert`, which is exact
+    near 0 (series :math:`r \approx 2 v / w`) and near π. At exactly π the sign is ambiguous;
+    the vector with its first non-zero component positive is returned.
 
     Examples
     --------
     >>> rotvec_from_matrix(matrix_from_rotvec([0.1, -0.2, 0.3])).round(12) + 0.0
     array([ 0.1, -0.2,  0.3])
     """
-    R = check_rotations(R, "R")
+    if check:
+        R = check_rotations(R, "R")
     return _rotvec_from_matrix(R)
 
 
@@ -490,3 +496,42 @@ def slerp(R_0, R_1, s) -> np.ndarray:
         raise ValueError("s: expected finite fractions")
     rel = _rotvec_from_matrix(np.swapaxes(R0, -1, -2) @ R1)
     return R0 @ matrix_from_rotvec(rel * s[..., None])
+
+
+def wrap_angle(angle, *, out: np.ndarray | None = None) -> np.ndarray:
+    r"""Angles wrapped into (-π, π]: :math:`\theta - 2\pi\,\operatorname{rint}(\theta / 2\pi)`.
+
+    Angles already in (-π, π] come back unchanged, bit for bit (no rounding through
+    :math:`\theta + \pi`).
+
+    Parameters
+    ----------
+    angle : array_like, shape (...)
+        Angles [rad].
+    out : ndarray, optional
+        A float64 array of the same shape to write the result into; ``out=angle`` wraps in
+        place.
+
+    Returns
+    -------
+    wrapped : ndarray, shape (...)
+        In (-π, π] [rad].
+
+    Examples
+    --------
+    >>> wrap_angle([np.pi, -np.pi, 3 * np.pi / 2]).round(6)
+    array([ 3.141593,  3.141593, -1.570796])
+    """
+    if out is None:
+        x = np.array(angle, dtype=np.float64)
+    else:
+        if not isinstance(out, np.ndarray) or out.dtype != np.float64:
+            raise TypeError("out: expected a float64 ndarray")
+        if out is not angle:
+            out[...] = angle
+        x = out
+    two_pi = 2.0 * np.pi
+    x -= two_pi * np.rint(x / two_pi)
+    x[x <= -np.pi] += two_pi
+    x[x > np.pi] -= two_pi
+    return x

@@ -6,10 +6,9 @@ it is made, so a :class:`Program` that exists can always be formatted. Formattin
 (the shortest decimal that reads back as the same float, never an exponent) and parsing reads the
 same subset back, so ``program_from_script(script_from_program(p)) == p``.
 
-Signatures, defaults and units follow Universal Robots' function database as transcribed in
-``shared/refdata/urscript/urscript_key_signatures.csv`` (from ahernguo/urscript-extension
-``src/motionFunctions.json`` and ``src/internalsFunctions.json``, checked there against the e-Series
-Script Manual 5.11):
+Signatures, defaults and units follow the machine-readable URScript function database of
+ahernguo/urscript-extension (MIT; ``src/motionFunctions.json`` and ``src/internalsFunctions.json``),
+checked against Universal Robots' e-Series Script Manual 5.11:
 
 =======  ===========================================  ==========================================
 move     signature with defaults                      units
@@ -30,9 +29,8 @@ problem (joint limits, reachability, blend radii, joint speed, joint jumps, sing
 clearance against given obstacles); :func:`validated_script` emits text only when there is none.
 :func:`send` writes text to a controller socket and does not validate: validate first.
 
-The 2020 code emitted ``def``/``while``/``end``/``end``/``end`` (three ``end`` for two blocks, see
-``original-code-inventory.md`` §13); :func:`program_from_script` rejects such text with the line of
-the unmatched ``end``.
+The 2020 code emitted ``def``/``while``/``end``/``end``/``end`` (three ``end`` for two blocks);
+:func:`program_from_script` rejects such text with the line of the unmatched ``end``.
 """
 
 from __future__ import annotations
@@ -45,11 +43,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import path as _path
-from ._checks import as_float_array, check_joints
+from . import collision
+from ._checks import as_float_array, check_joints, check_shape, freeze
 from .kinematics import fk, ik_nearest, tcp_transform
+from .path import describe_closest, ik_along_path, trajectory_from_samples
 from .robots import UR5E, RobotModel, get_model
-from .transforms import transform_from_pose6
+from .singularity import singular_tolerances
+from .transforms import matrix_from_rotvec, rotvec_from_matrix, slerp, transform_from_pose6
 
 __all__ = [
     "DEFAULTS",
@@ -79,7 +79,7 @@ __all__ = [
     "send",
 ]
 
-# Defaults of shared/refdata/urscript/urscript_key_signatures.csv (signature_with_defaults column).
+# Defaults as ahernguo/urscript-extension lists them (e-Series Script Manual 5.11).
 DEFAULTS = types.MappingProxyType(
     {
         "movej": types.MappingProxyType({"a": 1.4, "v": 1.05, "t": 0.0, "r": 0.0}),
@@ -89,11 +89,12 @@ DEFAULTS = types.MappingProxyType(
     }
 )
 
-#: Secondary client interface, accepts URScript (shared/refdata/urscript/ur_controller_ports.csv,
-#: from Universal_Robots_Client_Library ``primary/package_header.h``, UR_SECONDARY_PORT = 30002).
+#: Secondary client interface, accepts URScript (Universal Robots' documentation of the client
+#: interfaces; Universal_Robots_Client_Library ``primary/package_header.h``, UR_SECONDARY_PORT =
+#: 30002).
 PORT_SECONDARY = 30002
 
-# Parameter order of each function (urscript_key_signatures.csv); used to bind positional args.
+# Parameter order of each function (Script Manual 5.11); used to bind positional args.
 _SIGNATURES = {
     "movej": ("q", "a", "v", "t", "r"),
     "movel": ("pose", "a", "v", "t", "r"),
@@ -237,8 +238,9 @@ class Move:
             if self.via is not None:
                 raise ValueError(f"via: only movec takes a via point, got one for {self.kind}")
             if self.mode != 0:
-                raise ValueError(f"mode: only movec takes a mode, got {self.mode!r} for "
-                                 f"{self.kind}")
+                raise ValueError(
+                    f"mode: only movec takes a mode, got {self.mode!r} for {self.kind}"
+                )
 
     def to_script(self) -> str:
         """The URScript call, e.g. ``movej([0.0, ...], a=1.4, v=1.05)``."""
@@ -378,8 +380,9 @@ class Program:
         return tuple(s for s in self.statements if isinstance(s, Move))
 
 
-def movej(q, *, a: float = 1.4, v: float = 1.05, t: float = 0.0, r: float = 0.0,
-          pose: bool = False) -> Move:
+def movej(
+    q, *, a: float = 1.4, v: float = 1.05, t: float = 0.0, r: float = 0.0, pose: bool = False
+) -> Move:
     """A joint move: ``movej(q, a=1.4, v=1.05, t=0, r=0)``.
 
     Parameters
@@ -387,7 +390,7 @@ def movej(q, *, a: float = 1.4, v: float = 1.05, t: float = 0.0, r: float = 0.0,
     q : array_like, shape (6,)
         Joint target [rad] (or a pose [m, rad] with ``pose=True``; the controller then applies IK).
     a : float
-        Joint acceleration of the leading axis [rad/s²] (default from urscript_key_signatures.csv).
+        Joint acceleration of the leading axis [rad/s²] (default: the Script Manual's 1.4).
     v : float
         Joint speed of the leading axis [rad/s].
     t : float
@@ -408,8 +411,9 @@ def movej(q, *, a: float = 1.4, v: float = 1.05, t: float = 0.0, r: float = 0.0,
     return Move("movej", q, a, v, t, r, target_is_pose=pose)
 
 
-def movel(pose, *, a: float = 1.2, v: float = 0.25, t: float = 0.0, r: float = 0.0,
-          joints: bool = False) -> Move:
+def movel(
+    pose, *, a: float = 1.2, v: float = 0.25, t: float = 0.0, r: float = 0.0, joints: bool = False
+) -> Move:
     """A linear tool move: ``movel(pose, a=1.2, v=0.25, t=0, r=0)``.
 
     Parameters
@@ -442,8 +446,16 @@ def movep(pose, *, a: float = 1.2, v: float = 0.25, r: float = 0.0, joints: bool
     return Move("movep", pose, a, v, 0.0, r, target_is_pose=not joints)
 
 
-def movec(pose_via, pose_to, *, a: float = 1.2, v: float = 0.25, r: float = 0.0, mode: int = 0,
-          joints: bool = False) -> Move:
+def movec(
+    pose_via,
+    pose_to,
+    *,
+    a: float = 1.2,
+    v: float = 0.25,
+    r: float = 0.0,
+    mode: int = 0,
+    joints: bool = False,
+) -> Move:
     """A circular move through ``pose_via`` to ``pose_to``: ``movec(pose_via, pose_to, ...)``.
 
     Parameters
@@ -461,8 +473,18 @@ def movec(pose_via, pose_to, *, a: float = 1.2, v: float = 0.25, r: float = 0.0,
     >>> print(movec([-0.4, 0, 0.3, 0, 3, 0], [-0.3, 0.1, 0.3, 0, 3, 0], mode=1).to_script())
     movec(p[-0.4, 0.0, 0.3, 0.0, 3.0, 0.0], p[-0.3, 0.1, 0.3, 0.0, 3.0, 0.0], a=1.2, v=0.25, mode=1)
     """
-    return Move("movec", pose_to, a, v, 0.0, r, target_is_pose=not joints, via=pose_via,
-                via_is_pose=not joints, mode=mode)
+    return Move(
+        "movec",
+        pose_to,
+        a,
+        v,
+        0.0,
+        r,
+        target_is_pose=not joints,
+        via=pose_via,
+        via_is_pose=not joints,
+        mode=mode,
+    )
 
 
 def set_tcp(pose) -> SetTcp:
@@ -521,8 +543,9 @@ def movej_program(name: str, q, *, a: float = 1.4, v: float = 1.05, r: float = 0
     if qa.ndim != 2 or qa.shape[0] < 1:
         raise ValueError(f"q: expected shape (n, 6) with n >= 1, got {qa.shape}")
     n = qa.shape[0]
-    return Program(name, [movej(row, a=a, v=v, r=r if i < n - 1 else 0.0)
-                          for i, row in enumerate(qa)])
+    return Program(
+        name, [movej(row, a=a, v=v, r=r if i < n - 1 else 0.0) for i, row in enumerate(qa)]
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -584,8 +607,10 @@ _BLOCK_OPEN = re.compile(r"(def|thread|while|if|for)\b.*:\s*\Z")
 _CONTINUE = re.compile(r"(elif|else)\b.*:\s*\Z")
 _DEF = re.compile(r"def\s+([A-Za-z_][A-Za-z0-9_]*)\s*\(\s*\)\s*:\s*\Z")
 _WHILE_TRUE = re.compile(r"while\s*(\(\s*True\s*\)|True)\s*:\s*\Z")
-_SUPPORTED = ("def/end, movej/movel/movep/movec, set_tcp, set_target_payload, sleep, halt, "
-              "comments, and the run-once idiom 'while True: ... halt end'")
+_SUPPORTED = (
+    "def/end, movej/movel/movep/movec, set_tcp, set_target_payload, sleep, halt, "
+    "comments, and the run-once idiom 'while True: ... halt end'"
+)
 
 
 def _tokens(text: str, line: int) -> list[tuple[str, str]]:
@@ -594,8 +619,9 @@ def _tokens(text: str, line: int) -> list[tuple[str, str]]:
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if not m or m.end() == pos:
-            raise ScriptSyntaxError(line, f"unexpected character {text[pos:].lstrip()[:1]!r} "
-                                          f"at column {pos + 1}")
+            raise ScriptSyntaxError(
+                line, f"unexpected character {text[pos:].lstrip()[:1]!r} at column {pos + 1}"
+            )
         kind = m.lastgroup
         out.append((kind, m.group(kind)))
         pos = m.end()
@@ -622,8 +648,9 @@ class _Parser:
         kind, val = self.take()
         if kind != "num":
             got = val or "end of line"
-            raise ScriptSyntaxError(self.line, f"expected a number literal, got {got!r} "
-                                               "(expressions are not read)")
+            raise ScriptSyntaxError(
+                self.line, f"expected a number literal, got {got!r} (expressions are not read)"
+            )
         v = float(val)
         if not math.isfinite(v):
             raise ScriptSyntaxError(self.line, f"number {val} is not finite")
@@ -638,8 +665,11 @@ class _Parser:
             self.take()
             pose = True
         elif kind == "name":
-            raise ScriptSyntaxError(self.line, f"expected a number or a list, got the name {val!r}"
-                                    " (variables and expressions are not read)")
+            raise ScriptSyntaxError(
+                self.line,
+                f"expected a number or a list, got the name {val!r}"
+                " (variables and expressions are not read)",
+            )
         self.take("op", "[")
         items = []
         if self.peek() != ("op", "]"):
@@ -656,7 +686,7 @@ class _Parser:
         pos, kw = [], {}
         if self.peek() != ("op", ")"):
             while True:
-                if self.peek()[0] == "name" and self.toks[self.i + 1:self.i + 2] == [("op", "=")]:
+                if self.peek()[0] == "name" and self.toks[self.i + 1 : self.i + 2] == [("op", "=")]:
                     key = self.take()[1]
                     self.take()
                     if key in kw:
@@ -679,13 +709,15 @@ class _Parser:
 def _bind(fname: str, pos, kw, line: int) -> dict:
     params = _SIGNATURES[fname]
     if len(pos) > len(params):
-        raise ScriptSyntaxError(line, f"{fname} takes at most {len(params)} arguments, "
-                                      f"got {len(pos)}")
+        raise ScriptSyntaxError(
+            line, f"{fname} takes at most {len(params)} arguments, got {len(pos)}"
+        )
     args = dict(zip(params, pos, strict=False))
     for k, v in kw.items():
         if k not in params:
-            raise ScriptSyntaxError(line, f"{fname} has no parameter {k!r} "
-                                          f"(parameters: {', '.join(params)})")
+            raise ScriptSyntaxError(
+                line, f"{fname} has no parameter {k!r} (parameters: {', '.join(params)})"
+            )
         if k in args:
             raise ScriptSyntaxError(line, f"argument {k!r} given twice")
         args[k] = v
@@ -715,8 +747,9 @@ def _target(args, key, fname, line, n=6, allow_pose=True):
 
 def _statement(fname, pos, kw, line):
     if fname == "set_payload":
-        raise ScriptSyntaxError(line, "set_payload is deprecated (urscript_key_signatures.csv); "
-                                      "use set_target_payload")
+        raise ScriptSyntaxError(
+            line, "set_payload is deprecated (e-Series Script Manual 5.11); use set_target_payload"
+        )
     if fname not in _SIGNATURES:
         raise ScriptSyntaxError(line, f"unsupported function {fname!r} (labkit reads {_SUPPORTED})")
     args = _bind(fname, pos, kw, line)
@@ -733,8 +766,18 @@ def _statement(fname, pos, kw, line):
                 mode = _scalar(args, "mode", fname, line, 0)
                 if mode not in (0, 1) or mode != int(mode):
                     raise ScriptSyntaxError(line, f"movec: mode must be 0 or 1, got {mode!r}")
-                return Move("movec", to, a, v, 0.0, r, target_is_pose=to_pose, via=via,
-                            via_is_pose=via_pose, mode=int(mode))
+                return Move(
+                    "movec",
+                    to,
+                    a,
+                    v,
+                    0.0,
+                    r,
+                    target_is_pose=to_pose,
+                    via=via,
+                    via_is_pose=via_pose,
+                    mode=int(mode),
+                )
             key = "q" if fname == "movej" else "pose"
             tgt, is_pose = _target(args, key, fname, line)
             return Move(fname, tgt, a, v, t, r, target_is_pose=is_pose)
@@ -776,8 +819,10 @@ def _check_structure(lines: list[str]) -> None:
         if s == "end":
             if not stack:
                 raise ScriptSyntaxError(
-                    no, f"'end' closes no open block ({opened} block(s) opened, this is "
-                        f"'end' number {opened + 1})")
+                    no,
+                    f"'end' closes no open block ({opened} block(s) opened, this is "
+                    f"'end' number {opened + 1})",
+                )
             stack.pop()
         elif _CONTINUE.match(s):
             if not stack:
@@ -849,8 +894,10 @@ def program_from_script(text: str, *, name: str = "program") -> Program:
             if depth == 2:
                 if not body[loop_len:] or not isinstance(body[-1], Halt):
                     raise ScriptSyntaxError(
-                        loop_start, "while loop without a final halt repeats forever; labkit "
-                                    "reads only the run-once idiom 'while True: ... halt end'")
+                        loop_start,
+                        "while loop without a final halt repeats forever; labkit "
+                        "reads only the run-once idiom 'while True: ... halt end'",
+                    )
                 depth = 1 if prog_name is not None else 0
                 continue
             depth = 0
@@ -976,9 +1023,9 @@ def _trap_fraction(tau: np.ndarray, dist: float, v: float, a: float, T: float) -
     ta = vp / acc
     t = np.clip(tau, 0, T)
     s = np.where(
-        t < ta, 0.5 * acc * t**2,
-        np.where(t <= T - ta, 0.5 * acc * ta**2 + vp * (t - ta),
-                 dist - 0.5 * acc * (T - t) ** 2),
+        t < ta,
+        0.5 * acc * t**2,
+        np.where(t <= T - ta, 0.5 * acc * ta**2 + vp * (t - ta), dist - 0.5 * acc * (T - t) ** 2),
     )
     return np.clip(s / dist, 0.0, 1.0)
 
@@ -988,15 +1035,55 @@ def _times(T: float, dt: float) -> np.ndarray:
     return np.linspace(0.0, T, n)
 
 
+def _circle(p0, pv, p1):
+    """Circle through p0, pv, p1: (length p0->p1 via pv, point_at(s), turn_at(s)) or None."""
+    u, w = pv - p0, p1 - p0
+    n = np.cross(u, w)
+    nn = float(np.dot(n, n))
+    scale = max(float(np.dot(u, u)), float(np.dot(w, w)), 1e-300)
+    if nn < 1e-12 * scale**2 or scale < 1e-18:
+        return None
+    # circumcentre: c = p0 + (|u|² (w x n) + |w|² (n x u)) / (2 |n|²)
+    c = p0 + (np.dot(u, u) * np.cross(w, n) + np.dot(w, w) * np.cross(n, u)) / (2 * nn)
+    axis = n / math.sqrt(nn)  # p0 -> pv -> p1 turns positively about this axis
+    r0 = p0 - c
+    rad = float(np.linalg.norm(r0))
+
+    def ang(p):
+        r = p - c
+        return math.atan2(float(np.dot(axis, np.cross(r0, r))), float(np.dot(r0, r))) % (2 * np.pi)
+
+    phi = ang(p1)
+    length = rad * phi
+
+    def rot(s):
+        return matrix_from_rotvec(np.asarray(s, dtype=np.float64)[..., None] * (phi * axis))
+
+    def point_at(s):
+        return c + np.einsum("...ij,j->...i", rot(s), r0)
+
+    return length, point_at, rot
+
+
 def _pose_T(values, is_pose: bool, Ttcp, model) -> np.ndarray:
     if is_pose:
         return transform_from_pose6(np.array(values))
     return fk(np.array(values), model) if Ttcp is None else fk(np.array(values), model) @ Ttcp
 
 
-def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obstacles=None,
-            allow=(), dt: float = 0.01, clearance_min: float = 0.005,
-            singular_tol=None, max_step: float = 0.2) -> DryRun:
+def dry_run(
+    program,
+    q_start,
+    model: RobotModel | str = UR5E,
+    *,
+    tcp=None,
+    obstacles=None,
+    allow=(),
+    dt: float = 0.01,
+    clearance_min: float = 0.005,
+    singular_tol=None,
+    max_step: float = 0.2,
+) -> DryRun:
     r"""Simulate a program kinematically and list every reason it should not run.
 
     Each move is sampled in time (``dt``) from where the previous one ended:
@@ -1063,20 +1150,18 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
     if isinstance(program, str):
         program = program_from_script(program)
     if not isinstance(program, Program):
-        raise TypeError("program: expected a Program or URScript text, got "
-                        f"{type(program).__name__}")
+        raise TypeError(
+            f"program: expected a Program or URScript text, got {type(program).__name__}"
+        )
     if obstacles is not None:
-        from .collision import Obstacle
-
-        obstacles = [obstacles] if isinstance(obstacles, Obstacle) else list(obstacles)
+        single = isinstance(obstacles, collision.Obstacle)
+        obstacles = [obstacles] if single else list(obstacles)
     m = get_model(model)
-    q0 = check_joints(q_start, "q_start")
-    if q0.shape != (6,):
-        raise ValueError(f"q_start: expected shape (6,), got {q0.shape}")
+    q0 = check_shape(q_start, "q_start", (6,))
     dt = _number(dt, "dt", minimum=0.0, strict=True)
     clearance_min = _number(clearance_min, "clearance_min")
     max_step = _number(max_step, "max_step", minimum=0.0, strict=True)
-    tol = _path._singular_tol(singular_tol)
+    tol = singular_tolerances(singular_tol)
     Ttcp = tcp_transform(tcp)
 
     problems: list[Problem] = []
@@ -1087,8 +1172,10 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
     outside = (q0 < m.q_min) | (q0 > m.q_max)
     if outside.any():
         j = int(np.argmax(outside))
-        raise ValueError(f"q_start: joint {j + 1} = {q0[j]:.4f} rad is outside "
-                         f"[{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]")
+        raise ValueError(
+            f"q_start: joint {j + 1} = {q0[j]:.4f} rad is outside "
+            f"[{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]"
+        )
 
     t_all, q_all, st_all = [np.zeros(1)], [q0[None]], [np.array([-1])]
     tcp_seg = [(0, 1, Ttcp)]  # (start, stop, tcp) sample ranges sharing a TCP
@@ -1110,8 +1197,13 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
             continue
         if isinstance(s, SetTargetPayload):
             if s.mass > m.payload_max:
-                add(i, s, "payload", f"mass {s.mass:g} kg exceeds the rated payload "
-                                     f"{m.payload_max:g} kg of {m.name}")
+                add(
+                    i,
+                    s,
+                    "payload",
+                    f"mass {s.mass:g} kg exceeds the rated payload "
+                    f"{m.payload_max:g} kg of {m.name}",
+                )
             continue
         if isinstance(s, Sleep):
             tt = _times(s.t, dt)[1:] if s.t > 0 else np.zeros(0)
@@ -1141,7 +1233,7 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
     for a_, b_, T_ in tcp_seg:
         if T_ is not None and b_ > a_:
             T_tcp[a_:b_] = Tf[a_:b_] @ T_
-    traj = _path._trajectory(t, q, T_tcp, m, tol)
+    traj = trajectory_from_samples(t, q, m, T_tcp=T_tcp, singular_tol=tol)
 
     # joint limits, speed, singularity, jumps per statement
     for i, s in enumerate(program.statements):
@@ -1154,30 +1246,50 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
         bad = (qi < m.q_min - 1e-9) | (qi > m.q_max + 1e-9)
         if bad.any():
             k, j = np.argwhere(bad)[0]
-            add(i, s, "joint_limits", f"joint {j + 1} reaches {qi[k, j]:.4f} rad, outside "
-                                      f"[{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]")
+            add(
+                i,
+                s,
+                "joint_limits",
+                f"joint {j + 1} reaches {qi[k, j]:.4f} rad, outside "
+                f"[{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]",
+            )
         ratio = traj.speed_ratio[rows]
         if np.nanmax(ratio) > 1 + 1e-6:
             k = int(np.nanargmax(ratio))
             j = int(np.nanargmax(np.abs(traj.qd[rows[k]]) / m.qd_max))
-            add(i, s, "speed", f"joint {j + 1} needs {abs(traj.qd[rows[k], j]):.3f} rad/s, above "
-                               f"its limit {m.qd_max[j]:.3f} rad/s (reduce v or a, or raise t)")
+            add(
+                i,
+                s,
+                "speed",
+                f"joint {j + 1} needs {abs(traj.qd[rows[k], j]):.3f} rad/s, above "
+                f"its limit {m.qd_max[j]:.3f} rad/s (reduce v or a, or raise t)",
+            )
         rows_p = np.concatenate([[rows[0] - 1], rows]) if rows[0] > 0 else rows
         seg_len[i] = float(np.linalg.norm(np.diff(T_tcp[rows_p, :3, 3], axis=0), axis=-1).sum())
         if s.kind in _CARTESIAN:
             steps = np.abs(np.diff(q[rows_p], axis=0)).max(-1)
             if steps.size and steps.max() > max_step:
                 k = int(np.argmax(steps))
-                add(i, s, "jump", f"joints jump by {steps[k]:.3f} rad between samples at "
-                                  f"t = {t[rows_p[k]]:.3f} s (a branch or wrist flip; "
-                                  f"bound {max_step:g} rad)")
+                add(
+                    i,
+                    s,
+                    "jump",
+                    f"joints jump by {steps[k]:.3f} rad between samples at "
+                    f"t = {t[rows_p[k]]:.3f} s (a branch or wrist flip; "
+                    f"bound {max_step:g} rad)",
+                )
             sing = traj.singular[rows]
             if sing.any():
                 k = int(np.argmax(sing))
                 g = traj.gauges[rows[k]]
-                add(i, s, "singularity", f"passes near a singularity at t = {t[rows[k]]:.3f} s "
+                add(
+                    i,
+                    s,
+                    "singularity",
+                    f"passes near a singularity at t = {t[rows[k]]:.3f} s "
                     f"(|sin q3| = {abs(g[0]):.3f}, |sin q5| = {abs(g[1]):.3f}, shoulder "
-                    f"{abs(g[2]):.3f} m; margins {tol[0]:g}, {tol[1]:g}, {tol[2]:g} m)")
+                    f"{abs(g[2]):.3f} m; margins {tol[0]:g}, {tol[1]:g}, {tol[2]:g} m)",
+                )
 
     # blends: r <= half of this segment's and of the next move's TCP path, and a move must follow
     executed = [i for i, s in enumerate(program.statements) if isinstance(s, Move) and i in seg_len]
@@ -1194,8 +1306,12 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
             lim.append((seg_len[i + 1], "the next move"))
         for L, what in lim:
             if s.r > L / 2:
-                add(i, s, "blend", f"blend radius r = {s.r:g} m exceeds half of {what}'s TCP "
-                                   f"path ({L:.4f} m)")
+                add(
+                    i,
+                    s,
+                    "blend",
+                    f"blend radius r = {s.r:g} m exceeds half of {what}'s TCP path ({L:.4f} m)",
+                )
                 break
 
     if obstacles is not None:
@@ -1206,9 +1322,9 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
         for a_, b_, T_ in tcp_seg:
             if b_ <= a_:
                 continue
-            res, d_obs, d_self = _path._clearance_of(q[a_:b_], obs, m, T_, allow)
+            res = collision.clearance(q[a_:b_], obs, m, tcp=T_, allow=allow)
             res_all.append((a_, b_, res))
-            mins[a_:b_], mself[a_:b_] = d_obs, d_self
+            mins[a_:b_], mself[a_:b_] = res.min_distance, res.min_self_distance
         for i, s in enumerate(program.statements):
             rows = np.flatnonzero(st == i)
             if rows.size == 0:
@@ -1218,18 +1334,31 @@ def dry_run(program, q_start, model: RobotModel | str = UR5E, *, tcp=None, obsta
                 if values[k] >= limit and values[k] > 0:
                     continue
                 which = "self" if is_self else "obstacle"
-                who = next(_path._describe_closest(res, k - a_, obs, which)
-                           for a_, b_, res in res_all if a_ <= k < b_)
+                who = next(
+                    describe_closest(res, k - a_, obs, which)
+                    for a_, b_, res in res_all
+                    if a_ <= k < b_
+                )
                 state = "collides" if values[k] <= 0 else "comes too close"
                 need = "" if is_self else f" (required {clearance_min * 1000:.1f} mm)"
-                add(i, s, "clearance", f"{state}: clearance {values[k] * 1000:.1f} mm{need} at "
-                                       f"t = {t[k]:.3f} s, {who}")
-        traj = _path._with_clearance(traj, mins, mself)
+                add(
+                    i,
+                    s,
+                    "clearance",
+                    f"{state}: clearance {values[k] * 1000:.1f} mm{need} at "
+                    f"t = {t[k]:.3f} s, {who}",
+                )
+        traj = traj.with_clearance(mins, mself)
 
     problems.sort(key=lambda p: p.index)
-    st.setflags(write=False)
-    return DryRun(program=program, trajectory=traj, statement=st, problems=tuple(problems),
-                  q_end=np.array(q_cur))
+    freeze(st)
+    return DryRun(
+        program=program,
+        trajectory=traj,
+        statement=st,
+        problems=tuple(problems),
+        q_end=np.array(q_cur),
+    )
 
 
 def _simulate_move(i, s: Move, q_cur, Ttcp, m: RobotModel, dt, add):
@@ -1239,16 +1368,26 @@ def _simulate_move(i, s: Move, q_cur, Ttcp, m: RobotModel, dt, add):
             T = transform_from_pose6(np.array(s.target))
             q_goal = ik_nearest(T, q_cur, m, tcp=Ttcp, on_fail="nan")
             if np.isnan(q_goal).any():
-                add(i, s, "reach", f"target pose {np.round(s.target, 4).tolist()} has no IK "
-                                   "solution within the joint limits")
+                add(
+                    i,
+                    s,
+                    "reach",
+                    f"target pose {np.round(s.target, 4).tolist()} has no IK "
+                    "solution within the joint limits",
+                )
                 return None, None, False
         else:
             q_goal = np.array(s.target)
             bad = (q_goal < m.q_min) | (q_goal > m.q_max)
             if bad.any():
                 j = int(np.argmax(bad))
-                add(i, s, "joint_limits", f"target joint {j + 1} = {q_goal[j]:.4f} rad is "
-                                          f"outside [{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]")
+                add(
+                    i,
+                    s,
+                    "joint_limits",
+                    f"target joint {j + 1} = {q_goal[j]:.4f} rad is "
+                    f"outside [{m.q_min[j]:.4f}, {m.q_max[j]:.4f}]",
+                )
                 return None, None, False
         dq = q_goal - q_cur
         dist = float(np.abs(dq).max())
@@ -1265,16 +1404,21 @@ def _simulate_move(i, s: Move, q_cur, Ttcp, m: RobotModel, dt, add):
     R0, R1 = T0[:3, :3], T1[:3, :3]
     if s.kind == "movec":
         Tv = _pose_T(s.via, s.via_is_pose, Ttcp, m)
-        circ = _path._circle(p0, Tv[:3, 3], p1)
+        circ = _circle(p0, Tv[:3, 3], p1)
         if circ is None:
-            add(i, s, "geometry", "start, via and target positions are collinear or coincide; "
-                                  "no circle passes through them")
+            add(
+                i,
+                s,
+                "geometry",
+                "start, via and target positions are collinear or coincide; "
+                "no circle passes through them",
+            )
             return None, None, False
         length, point_at, turn_at = circ
-        rot = float(np.linalg.norm(_path._rotvec(R0.T @ R1))) if s.mode == 0 else 0.0
+        rot = float(np.linalg.norm(rotvec_from_matrix(R0.T @ R1))) if s.mode == 0 else 0.0
     else:
         length = float(np.linalg.norm(p1 - p0))
-        rot = float(np.linalg.norm(_path._rotvec(R0.T @ R1)))
+        rot = float(np.linalg.norm(rotvec_from_matrix(R0.T @ R1)))
     # duration: translation with (a, v); a pure rotation uses the same numbers in rad/s, rad/s²
     dist = length if length > 1e-9 else rot
     T = s.t if s.t > 0 else _trap_duration(dist, s.v, s.a)
@@ -1287,24 +1431,34 @@ def _simulate_move(i, s: Move, q_cur, Ttcp, m: RobotModel, dt, add):
     if s.kind == "movec":
         Tpath[:, :3, 3] = point_at(frac)
         if s.mode == 0:
-            Tpath[:, :3, :3] = _path._slerp(R0, R1, frac)
+            Tpath[:, :3, :3] = slerp(R0, R1, frac)
         else:
             Tpath[:, :3, :3] = turn_at(frac) @ R0
     else:
         Tpath[:, :3, 3] = p0 + frac[:, None] * (p1 - p0)
-        Tpath[:, :3, :3] = _path._slerp(R0, R1, frac)
-    qs = _path.ik_along_path(Tpath[1:], q_cur, m, tcp=Ttcp)
+        Tpath[:, :3, :3] = slerp(R0, R1, frac)
+    qs = ik_along_path(Tpath[1:], q_cur, m, tcp=Ttcp)
     bad = np.isnan(qs).any(-1)
     if bad.any():
         k = int(np.argmax(bad))
-        add(i, s, "reach", f"TCP path leaves the reachable set at t = {tt[k + 1]:.3f} s "
-                           f"(position {np.round(Tpath[k + 1, :3, 3], 4).tolist()} m)")
+        add(
+            i,
+            s,
+            "reach",
+            f"TCP path leaves the reachable set at t = {tt[k + 1]:.3f} s "
+            f"(position {np.round(Tpath[k + 1, :3, 3], 4).tolist()} m)",
+        )
         return None, None, False
     if not s.target_is_pose:
         qt = np.array(s.target)
         if np.abs(qs[-1] - qt).max() > 1e-6:
-            add(i, s, "geometry", "the straight TCP line ends in other joints than the joint "
-                                  f"target (max difference {np.abs(qs[-1] - qt).max():.3f} rad)")
+            add(
+                i,
+                s,
+                "geometry",
+                "the straight TCP line ends in other joints than the joint "
+                f"target (max difference {np.abs(qs[-1] - qt).max():.3f} rad)",
+            )
     return qs, tt[1:], True
 
 
@@ -1313,8 +1467,16 @@ def _simulate_move(i, s: Move, q_cur, Ttcp, m: RobotModel, dt, add):
 # --------------------------------------------------------------------------------------------
 
 
-def validated_script(program: Program, q_start, model: RobotModel | str = UR5E, *, tcp=None,
-                     obstacles=None, allow=(), **checks) -> str:
+def validated_script(
+    program: Program,
+    q_start,
+    model: RobotModel | str = UR5E,
+    *,
+    tcp=None,
+    obstacles=None,
+    allow=(),
+    **checks,
+) -> str:
     """URScript text of a program that passes every :func:`dry_run` check; else ProgramError.
 
     Parameters
@@ -1368,7 +1530,7 @@ def send(program, host: str, port: int = PORT_SECONDARY, *, timeout: float = 5.0
         Controller address, e.g. ``"192.168.56.101"`` (URSim).
     port : int
         30002 (secondary client, the default), 30001 (primary) or 30003 (real-time) accept
-        URScript (shared/refdata/urscript/ur_controller_ports.csv).
+        URScript (Universal Robots' documentation of the client interfaces).
     timeout : float
         Seconds for connecting and sending.
 
@@ -1396,9 +1558,9 @@ def send(program, host: str, port: int = PORT_SECONDARY, *, timeout: float = 5.0
     try:
         data = text.encode("ascii")
     except UnicodeEncodeError as exc:
-        raise ValueError(f"program: expected ASCII URScript, got {text[exc.start]!r} at "
-                         f"character {exc.start}") from None
+        raise ValueError(
+            f"program: expected ASCII URScript, got {text[exc.start]!r} at character {exc.start}"
+        ) from None
     with socket.create_connection((host, int(port)), timeout=timeout) as sock:
         sock.sendall(data)
     return len(data)
-

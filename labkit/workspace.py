@@ -1,7 +1,8 @@
 r"""Reachable and dexterous workspace ("dspace") of UR arms: orientation sets, grids, coverage.
 
 A position is **reachable** when the tool can get there in at least one of a set of orientations
-and **dexterous** when it can get there in all of them (work report §10). :func:`dspace` measures,
+and **dexterous** when it can get there in all of them (the 2020 project's definitions).
+:func:`dspace` measures,
 for every position of a grid, the fraction of orientations (its ``coverage``) that have at least
 one inverse-kinematics solution, optionally within the joint limits and free of collisions.
 
@@ -11,40 +12,43 @@ Orientation sets
     :func:`cone_orientations` (a tool axis within a cone, for needle tasks) and
     :func:`unique_rotations`.
 Position grids
-    :func:`box_grid`, :func:`sphere_grid`, :func:`cuboid_from_points` (the report's cuboid from
-    extreme points) and :func:`original_grid` (the 2020 project's 10 x 10 x 10 grid).
+    :func:`box_grid`, :func:`sphere_grid`, :func:`cuboid_from_points` (the 2020 cuboid around
+    extreme tool positions) and :func:`original_grid` (the 2020 project's 10 x 10 x 10 grid).
 Coverage
     :func:`dspace` (coverage, reachable and dexterous per position) and :func:`coverage_slice`
     (one height level of its table as a 2-D array, for heatmaps).
 Regression
     :func:`original_dspace` reproduces the 2020 result (98 "dspace" points and 238 "reachable"
     points) and :func:`compare_with_original` shows what changes with correct definitions, joint
-    limits and a collision model.
+    limits and a collision model. The 2020 code called a position "dspace" when *all eight* IK
+    branches existed for *all* 400 orientations, and "reachable" when every orientation was only
+    *partly* solvable (which mostly means out of reach): see docs/design.md.
 
-Why the original's numbers are what they are (inventory §16): it called a position "dspace" when
-*all eight* IK branches existed for *all* 400 orientations (far stricter than one solution per
-orientation), and "reachable" when every orientation was only *partly* solvable. Its IK returns
-rows that are entirely NaN only when q1 has no solution (the wrist centre inside the cylinder of
-radius d4 around axis 1); a pose out of reach still has finite q1, q5, q6 in its rows, so it
-counted as "partly solvable". Its "reachable" points are therefore mostly points the arm cannot
-reach at all.
+Large grids run on labkit's worker threads (``LABKIT_THREADS=1`` turns them off).
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import math
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
-from ._checks import as_float_array, check_points, check_positive, check_rotations, check_vectors
+from . import _threads
+from ._checks import (
+    as_float_array,
+    check_points,
+    check_positive,
+    check_rotations,
+    check_shape,
+    readonly,
+)
 from .kinematics import ik, tcp_transform
 from .robots import UR5E, RobotModel, get_model
-from .singularity import _THREADS
 from .transforms import invert_transform, matrix_from_quat_xyzw, matrix_from_rotvec
 
 __all__ = [
@@ -70,33 +74,36 @@ __all__ = [
 ]
 
 
-def _readonly(x) -> np.ndarray:
-    a = np.array(x, dtype=np.float64)
-    a.setflags(write=False)
-    return a
-
-
 #: The 2020 project's reference orientation: the UR5e flange at home q = (0, -π/2, π/2, 0, π/2, π)
-#: (inventory §3; ``DSPACE/dspace.py``).
-ORIGINAL_R_REF = _readonly([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+#: (the 2020 ``DSPACE/dspace.py``).
+ORIGINAL_R_REF = readonly([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 
 #: The 2020 dspace tool: flange -> TCP transform, a half turn about flange z and the offset
-#: (-0.00052, 0.03504, 0.111) m (inventory §5.3, ``DSPACE/dspace.py``).
-ORIGINAL_TCP = _readonly([[-1.0, 0.0, 0.0, -0.00052],
-                          [0.0, -1.0, 0.0, 0.03504],
-                          [0.0, 0.0, 1.0, 0.111],
-                          [0.0, 0.0, 0.0, 1.0]])
+#: (-0.00052, 0.03504, 0.111) m, the 2020 needle holder (``DSPACE/dspace.py``).
+ORIGINAL_TCP = readonly(
+    [
+        [-1.0, 0.0, 0.0, -0.00052],
+        [0.0, -1.0, 0.0, 0.03504],
+        [0.0, 0.0, 1.0, 0.111],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+)
 
 #: The 2020 dspace grid's bounds [m], rows (low, high) and columns (x, y, z): hand-edited numbers
-#: (inventory §16, ``DSPACE/dspace.py``, given there in mm).
-ORIGINAL_BOUNDS = _readonly([[-0.85180013875264156, -0.75014092920307395, -0.01071533333064798],
-                             [0.0, 0.75014092920307395, 1.07794309980434397]])
+#: (the 2020 ``DSPACE/dspace.py``, given there in mm).
+ORIGINAL_BOUNDS = readonly(
+    [
+        [-0.85180013875264156, -0.75014092920307395, -0.01071533333064798],
+        [0.0, 0.75014092920307395, 1.07794309980434397],
+    ]
+)
 
-#: Joint windows [deg] in the 2020 code's unused ``thetacheck`` (inventory §5.1): q1 in [-90, 100),
+#: Joint windows [deg] in the 2020 code's unused ``thetacheck`` function: q1 in [-90, 100),
 #: q2 in [-120, -10), q3 in [0, 150); the other joints unrestricted (±360°). Used here as a
 #: restrictive example of joint limits (taken as closed intervals).
-ORIGINAL_JOINT_WINDOWS_DEG = _readonly([[-90.0, -120.0, 0.0, -360.0, -360.0, -360.0],
-                                        [100.0, -10.0, 150.0, 360.0, 360.0, 360.0]])
+ORIGINAL_JOINT_WINDOWS_DEG = readonly(
+    [[-90.0, -120.0, 0.0, -360.0, -360.0, -360.0], [100.0, -10.0, 150.0, 360.0, 360.0, 360.0]]
+)
 
 
 def _int_arg(x, name: str, lo: int) -> int:
@@ -163,8 +170,11 @@ def unique_rotations(R, *, atol: float = 1e-9) -> UniqueRotations:
     n = Ra.shape[0]
     flat = Ra.reshape(n, 9)
     pairs = cKDTree(flat).query_pairs(atol, p=np.inf, output_type="ndarray")
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) \
-        if len(pairs) else coo_matrix((n, n))
+    graph = (
+        coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+        if len(pairs)
+        else coo_matrix((n, n))
+    )
     _, labels = connected_components(graph, directed=False)
     # number groups by first appearance
     first = np.full(labels.max() + 1, n)
@@ -189,8 +199,8 @@ def report_orientations(
 ) -> np.ndarray:
     r"""The 2020 project's orientation set ("Rodrigues rotations of the home orientation").
 
-    The report (§10.2) describes turning the home frame's y and z about its x through 360° and
-    180°. The code that produced its figures (inventory §16) does this instead: with the current
+    The 2020 write-up describes turning the home frame's y and z about its x through 360° and
+    180°. The 2020 code that produced its figures does this instead: with the current
     frame (x, y, z), initially ``R_ref``, and θ_j = linspace(π, 3π/2, n_theta),
     φ_i = linspace(0, π, n_phi), for each i and then each j it appends
 
@@ -221,9 +231,7 @@ def report_orientations(
     >>> report_orientations(unique=False).shape, report_orientations().shape
     ((400, 3, 3), (128, 3, 3))
     """
-    R0 = check_rotations(R_ref, "R_ref")
-    if R0.shape != (3, 3):
-        raise ValueError(f"R_ref: expected shape (3, 3), got {R0.shape}")
+    R0 = check_rotations(check_shape(R_ref, "R_ref", (3, 3)), "R_ref")
     n_theta = _int_arg(n_theta, "n_theta", 1)
     n_phi = _int_arg(n_phi, "n_phi", 1)
     x, y, z = (R0[:, k].copy() for k in range(3))
@@ -317,16 +325,14 @@ def cone_orientations(
     >>> round(float(tilt.min()), 6), round(float(tilt.max()), 6)
     (0.0, 20.0)
     """
-    Rc = check_rotations(R_centre, "R_centre")
-    if Rc.shape != (3, 3):
-        raise ValueError(f"R_centre: expected shape (3, 3), got {Rc.shape}")
+    Rc = check_rotations(check_shape(R_centre, "R_centre", (3, 3)), "R_centre")
     alpha = float(as_float_array(half_angle, "half_angle"))
     if not (np.isfinite(alpha) and 0.0 <= alpha < np.pi):
         raise ValueError(f"half_angle: expected a value in [0, π) rad, got {alpha}")
     n = _int_arg(n, "n", 1)
     n_spin = _int_arg(n_spin, "n_spin", 1)
-    a = check_vectors(axis, "axis", 3)
-    if a.shape != (3,) or np.linalg.norm(a) < 1e-12:
+    a = check_shape(axis, "axis", (3,))
+    if np.linalg.norm(a) < 1e-12:
         raise ValueError(f"axis: expected a non-zero vector of shape (3,), got {a.tolist()}")
     a = a / np.linalg.norm(a)
     d0 = Rc @ a
@@ -339,8 +345,9 @@ def cone_orientations(
     e1 = np.cross(d0, helper)
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(d0, e1)
-    dirs = (cos_t[:, None] * d0 + sin_t[:, None] * (np.cos(az)[:, None] * e1
-                                                     + np.sin(az)[:, None] * e2))
+    dirs = cos_t[:, None] * d0 + sin_t[:, None] * (
+        np.cos(az)[:, None] * e1 + np.sin(az)[:, None] * e2
+    )
     # smallest rotation d0 -> d: about d0 x d by the angle between them
     cr = np.cross(d0, dirs)
     nrm = np.linalg.norm(cr, axis=-1, keepdims=True)
@@ -392,19 +399,20 @@ def box_grid(lo, hi, *, n=None, step=None) -> np.ndarray:
     >>> box_grid([0, 0, 0], [0.1, 0.1, 0.1], step=0.04)[:2].round(6).tolist()
     [[0.0, 0.0, 0.0], [0.0, 0.0, 0.033333]]
     """
-    lo = check_points(lo, "lo")
-    hi = check_points(hi, "hi")
-    if lo.shape != (3,) or hi.shape != (3,):
-        raise ValueError(f"lo, hi: expected shape (3,), got {lo.shape} and {hi.shape}")
+    lo = check_shape(lo, "lo", (3,))
+    hi = check_shape(hi, "hi", (3,))
     if np.any(hi < lo):
-        raise ValueError(f"lo, hi: expected lo <= hi on every axis, got lo={lo.tolist()}, "
-                         f"hi={hi.tolist()}")
+        raise ValueError(
+            f"lo, hi: expected lo <= hi on every axis, got lo={lo.tolist()}, hi={hi.tolist()}"
+        )
     if (n is None) == (step is None):
         raise ValueError("n, step: expected exactly one of them")
     if n is not None:
         counts = np.broadcast_to(np.asarray(n), (3,))
-        if not all(isinstance(c, int | np.integer) and not isinstance(c, bool) and c >= 1
-                   for c in counts.tolist()):
+        if not all(
+            isinstance(c, int | np.integer) and not isinstance(c, bool) and c >= 1
+            for c in counts.tolist()
+        ):
             raise ValueError(f"n: expected integers >= 1, got {np.asarray(n).tolist()}")
         counts = counts.astype(int)
     else:
@@ -437,9 +445,7 @@ def sphere_grid(centre, radius: float, *, step: float) -> np.ndarray:
     >>> sphere_grid([0, 0, 0], 1.0, step=1.0).shape  # the centre and its 6 neighbours
     (7, 3)
     """
-    c = check_points(centre, "centre")
-    if c.shape != (3,):
-        raise ValueError(f"centre: expected shape (3,), got {c.shape}")
+    c = check_shape(centre, "centre", (3,))
     radius = check_positive(radius, "radius")
     step = check_positive(step, "step")
     k = int(math.floor(radius / step + 1e-9))
@@ -452,9 +458,9 @@ def sphere_grid(centre, radius: float, *, step: float) -> np.ndarray:
 
 
 def cuboid_from_points(points, *, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """The report's cuboid: the axis-aligned box around extreme tool positions, plus a margin.
+    """The 2020 cuboid: the axis-aligned box around extreme tool positions, plus a margin.
 
-    The 2020 procedure (report §10.2) drove the tool to its extreme right, left and top positions
+    The 2020 procedure drove the tool to its extreme right, left and top positions
     and made a cuboid of them; use :func:`box_grid` on the result.
 
     Parameters
@@ -521,8 +527,17 @@ class _Progress:
     ``mode(done, total)`` after every update instead. Bars redraw at most five times a second.
     """
 
-    def __init__(self, total: int, mode, label: str, *, min_seconds: float = 2.0,
-                 stream=None, clock=time.perf_counter, notebook: bool | None = None):
+    def __init__(
+        self,
+        total: int,
+        mode,
+        label: str,
+        *,
+        min_seconds: float = 2.0,
+        stream=None,
+        clock=time.perf_counter,
+        notebook: bool | None = None,
+    ):
         self.total = max(int(total), 1)
         self.mode = mode
         self.label = label
@@ -578,8 +593,10 @@ class _Progress:
             stream = self.stream if self.stream is not None else sys.stderr
             width = 30
             fill = int(round(width * done / self.total))
-            stream.write(f"\r{self.label} |{'#' * fill}{'-' * (width - fill)}| "
-                         f"{100 * done / self.total:3.0f}% {self._text(done)}")
+            stream.write(
+                f"\r{self.label} |{'#' * fill}{'-' * (width - fill)}| "
+                f"{100 * done / self.total:3.0f}% {self._text(done)}"
+            )
             stream.flush()
 
     def close(self) -> None:
@@ -677,8 +694,9 @@ def _within_limits(q: np.ndarray, m: RobotModel) -> np.ndarray:
     return np.all(q + two_pi * k <= m.q_max + 1e-12, axis=-1)
 
 
-def _collision_free_any(q: np.ndarray, adm: np.ndarray, collides, *, lazy_rounds: int = 2
-                        ) -> np.ndarray:
+def _collision_free_any(
+    q: np.ndarray, adm: np.ndarray, collides, *, lazy_rounds: int = 2
+) -> np.ndarray:
     """Per pose, does some admissible slot have a collision-free configuration?
 
     ``q`` (..., 8, 6), ``adm`` (..., 8); ``collides(q_k)`` maps (k, 6) joints to k bools. The
@@ -754,8 +772,8 @@ def dspace(
         Extra keyword arguments for :func:`labkit.collision.clearance` (``margin``,
         ``tool_radius``, ``self_collision``, ``allow``); only with ``obstacles``.
     threshold : float, optional
-        Coverage needed to count as dexterous, in (0, 1]; 1.0 (every orientation) is the report's
-        definition.
+        Coverage needed to count as dexterous, in (0, 1]; 1.0 (every orientation) is the 2020
+        project's definition.
     chunk : int, optional
         Poses (positions x orientations) per block (a quarter of it with obstacles). Memory
         stays about chunk x 2 kB plus the output, i.e. under 100 MB by default for any grid size
@@ -820,8 +838,9 @@ def dspace(
         raise ValueError(f"threshold: expected a value in (0, 1], got {thr}")
     chunk = _int_arg(chunk, "chunk", 1)
     if not (isinstance(progress, bool) or callable(progress)):
-        raise TypeError("progress: expected True, False or a callable, got "
-                        f"{type(progress).__name__}")
+        raise TypeError(
+            f"progress: expected True, False or a callable, got {type(progress).__name__}"
+        )
     if solver not in ("auto", "ik"):
         raise ValueError(f"solver: expected 'auto' or 'ik', got {solver!r}")
 
@@ -838,19 +857,25 @@ def dspace(
     # with solver "auto", the closed form also decides which poses need ik at all
     prefilter = solver == "auto" and m.ur_structure
     if clearance_options is not None and obstacles is None:
-        raise ValueError("clearance_options: only used with obstacles; pass obstacles=[] for "
-                         "self-collision alone")
+        raise ValueError(
+            "clearance_options: only used with obstacles; pass obstacles=[] for "
+            "self-collision alone"
+        )
     copts = dict(clearance_options or {})
     clearance = None
     if obstacles is not None:
         try:
             from .collision import clearance
         except ImportError as exc:
-            raise ImportError("obstacles: dspace needs labkit.collision.clearance, which could not "
-                              f"be imported ({exc})") from exc
+            raise ImportError(
+                "obstacles: dspace needs labkit.collision.clearance, which could not "
+                f"be imported ({exc})"
+            ) from exc
 
-    counts = {k: np.zeros(n_p, dtype=np.int64) for k in ("n_ok", "n_ik", "n_all8", "n_no_q1",
-                                                          "n_solutions")}
+    counts = {
+        k: np.zeros(n_p, dtype=np.int64)
+        for k in ("n_ok", "n_ik", "n_all8", "n_no_q1", "n_solutions")
+    }
     tol = 1e-10  # ik's default tolerance on cosines
     d6 = float(m.d[5])
     wf_off = off - d6 * Rf[:, :, 2]  # wrist centre = p + wf_off
@@ -893,8 +918,7 @@ def dspace(
                 T[..., 3, 3] = 1.0
                 T = T.reshape(-1, 4, 4)
                 wc = T[:, :3, 3] - d6 * T[:, :3, 2]
-                no_q1 = ~((wc[:, 0] ** 2 + wc[:, 1] ** 2) * (1.0 + tol) ** 2
-                          >= float(m.d[3]) ** 2)
+                no_q1 = ~((wc[:, 0] ** 2 + wc[:, 1] ** 2) * (1.0 + tol) ** 2 >= float(m.d[3]) ** 2)
             if ip.size == 0:
                 continue
             res = ik(T, m)
@@ -904,26 +928,32 @@ def dspace(
                 adm &= _within_limits(np.where(valid[..., None], res.q, 0.0), m)
             covered = adm.any(-1)
             if clearance is not None and covered.any():
-                covered = _collision_free_any(res.q, adm, lambda qc: clearance(
-                    qc, obstacles, m, tcp=Ttcp, **copts).collision)
+                covered = _collision_free_any(
+                    res.q, adm, lambda qc: clearance(qc, obstacles, m, tcp=Ttcp, **copts).collision
+                )
             counts["n_ok"][p_lo:p_hi] += np.bincount(ip, covered, minlength=n_b).astype(np.int64)
-            counts["n_solutions"][p_lo:p_hi] += np.bincount(
-                ip, adm.sum(-1), minlength=n_b).astype(np.int64)
+            counts["n_solutions"][p_lo:p_hi] += np.bincount(ip, adm.sum(-1), minlength=n_b).astype(
+                np.int64
+            )
             if not prefilter:
-                for key, v in (("n_ik", valid.any(-1)), ("n_all8", valid.all(-1)),
-                               ("n_no_q1", no_q1)):
+                for key, v in (
+                    ("n_ik", valid.any(-1)),
+                    ("n_all8", valid.all(-1)),
+                    ("n_no_q1", no_q1),
+                ):
                     counts[key][p_lo:p_hi] += np.bincount(ip, v, minlength=n_b).astype(np.int64)
 
     bar = _Progress(n_p * n_o, progress, "dspace")
     p_starts = list(range(0, n_p, p_blk))
     done = 0
-    if _THREADS > 1 and len(p_starts) > 4:
-        with ThreadPoolExecutor(max_workers=_THREADS, thread_name_prefix="labkit-dspace") as pool:
-            # submit a few blocks ahead so that memory stays bounded
-            pending = []
+    pool = _threads.pool() if len(p_starts) > 4 else None
+    if pool is not None:
+        ahead = 2 * _threads.n_threads()  # blocks submitted ahead: memory stays bounded
+        pending = []
+        try:
             for s in p_starts:
                 pending.append((s, pool.submit(block, s, min(s + p_blk, n_p))))
-                if len(pending) >= 2 * _THREADS:
+                if len(pending) >= ahead:
                     s0, f = pending.pop(0)
                     f.result()
                     done += (min(s0 + p_blk, n_p) - s0) * n_o
@@ -932,6 +962,11 @@ def dspace(
                 f.result()
                 done += (min(s0 + p_blk, n_p) - s0) * n_o
                 bar.update(done)
+        except BaseException:
+            for _, f in pending:
+                f.cancel()
+            concurrent.futures.wait([f for _, f in pending])
+            raise
     else:
         for s in p_starts:
             block(s, min(s + p_blk, n_p))
@@ -944,9 +979,13 @@ def dspace(
     df["reachable"] = coverage > 0
     df["dexterous"] = coverage >= thr
     df.attrs.update(
-        n_orientations=int(n_o), threshold=thr, model=m.name,
-        tcp=None if Ttcp is None else Ttcp.tolist(), joint_limits=bool(joint_limits),
-        obstacles=obstacles is not None, solver="closed-form" if use_kernel else "ik",
+        n_orientations=int(n_o),
+        threshold=thr,
+        model=m.name,
+        tcp=None if Ttcp is None else Ttcp.tolist(),
+        joint_limits=bool(joint_limits),
+        obstacles=obstacles is not None,
+        solver="closed-form" if use_kernel else "ik",
     )
     return df
 
@@ -1009,8 +1048,9 @@ def coverage_slice(table, z: float, *, column: str = "coverage") -> CoverageSlic
     (0.1, (3, 4), [-0.6, -0.5, -0.4, -0.3])
     """
     if not isinstance(table, pd.DataFrame):
-        raise TypeError("table: expected a pandas DataFrame from dspace, got "
-                        f"{type(table).__name__}")
+        raise TypeError(
+            f"table: expected a pandas DataFrame from dspace, got {type(table).__name__}"
+        )
     if not isinstance(column, str):
         raise TypeError(f"column: expected a column name (str), got {type(column).__name__}")
     missing = [c for c in ("x", "y", "z", column) if c not in table.columns]
@@ -1050,7 +1090,8 @@ class OriginalDspace:
         The original's "dspace": all eight IK branches for every orientation (``data.csv``).
     reachable : ndarray of bool, shape (1000,)
         The original's "reachable": every orientation partly solvable, i.e. not all eight branches
-        and q1 solvable (``data2.csv``). Not the reachable workspace (module docstring).
+        and q1 solvable (``data2.csv``). Not the reachable workspace: the 2020 IK left a row
+        entirely NaN only when q1 had no solution, so most of these points are out of reach.
     n_orientations, n_unique_orientations : int
         400 and 128 for the original set.
     """
@@ -1106,16 +1147,18 @@ def original_dspace(
     (98, 238, 400, 128)
     """
     R = report_orientations(unique=False)
-    table = dspace(original_grid(), R, model, tcp=tcp, joint_limits=False, solver=solver,
-                   progress=progress)
+    table = dspace(
+        original_grid(), R, model, tcp=tcp, joint_limits=False, solver=solver, progress=progress
+    )
     n_o = R.shape[0]
     all8 = table["n_all8"].to_numpy() == n_o
     partial = (table["n_all8"].to_numpy() == 0) & (table["n_no_q1"].to_numpy() == 0)
     return OriginalDspace(table, all8, partial, n_o, unique_rotations(R).rotations.shape[0])
 
 
-def compare_with_original(*, obstacles=None, clearance_options=None,
-                          model: RobotModel | str = UR5E) -> pd.DataFrame:
+def compare_with_original(
+    *, obstacles=None, clearance_options=None, model: RobotModel | str = UR5E
+) -> pd.DataFrame:
     """The 2020 dspace numbers next to correct definitions, joint limits and a collision model.
 
     All rows use the original grid and tool (:data:`ORIGINAL_TCP`); the corrected rows use the
@@ -1154,44 +1197,86 @@ def compare_with_original(*, obstacles=None, clearance_options=None,
     m_win = replace(m, q_min=windows[0], q_max=windows[1], kind="restricted")
     win = dspace(grid, R128, m_win, tcp=ORIGINAL_TCP, joint_limits=True, progress=False)
     rows = [
-        ("original_dspace", "2020 'dspace': all 8 IK branches for all 400 orientations",
-         orig.n_dspace),
-        ("original_reachable", "2020 'reachable': every orientation only partly solvable",
-         orig.n_reachable),
-        ("original_reachable_unreachable", "... of which no orientation has any IK solution",
-         int((orig.reachable & (orig.table["n_ik"].to_numpy() == 0)).sum())),
-        ("all8_unique", "all 8 branches for all 128 distinct orientations",
-         int((t128["n_all8"] == R128.shape[0]).sum())),
-        ("dexterous", "dexterous: an IK solution for each of the 128 orientations",
-         int(t128["dexterous"].sum())),
-        ("reachable", "reachable: an IK solution for at least one orientation",
-         int(t128["reachable"].sum())),
-        ("dexterous_ur5e_limits", "dexterous within the UR5e joint limits (±360° per joint)",
-         int(lim["dexterous"].sum())),
-        ("dexterous_windows", "dexterous within the 2020 code's joint windows (q1 -90..100°, "
-         "q2 -120..-10°, q3 0..150°)", int(win["dexterous"].sum())),
+        (
+            "original_dspace",
+            "2020 'dspace': all 8 IK branches for all 400 orientations",
+            orig.n_dspace,
+        ),
+        (
+            "original_reachable",
+            "2020 'reachable': every orientation only partly solvable",
+            orig.n_reachable,
+        ),
+        (
+            "original_reachable_unreachable",
+            "... of which no orientation has any IK solution",
+            int((orig.reachable & (orig.table["n_ik"].to_numpy() == 0)).sum()),
+        ),
+        (
+            "all8_unique",
+            "all 8 branches for all 128 distinct orientations",
+            int((t128["n_all8"] == R128.shape[0]).sum()),
+        ),
+        (
+            "dexterous",
+            "dexterous: an IK solution for each of the 128 orientations",
+            int(t128["dexterous"].sum()),
+        ),
+        (
+            "reachable",
+            "reachable: an IK solution for at least one orientation",
+            int(t128["reachable"].sum()),
+        ),
+        (
+            "dexterous_ur5e_limits",
+            "dexterous within the UR5e joint limits (±360° per joint)",
+            int(lim["dexterous"].sum()),
+        ),
+        (
+            "dexterous_windows",
+            "dexterous within the 2020 code's joint windows (q1 -90..100°, "
+            "q2 -120..-10°, q3 0..150°)",
+            int(win["dexterous"].sum()),
+        ),
         ("reachable_windows", "reachable within those joint windows", int(win["reachable"].sum())),
-        ("original_dspace_no_tool", "2020 'dspace' criterion without the tool offset",
-         bare.n_dspace),
-        ("original_reachable_no_tool", "2020 'reachable' criterion without the tool offset",
-         bare.n_reachable),
+        (
+            "original_dspace_no_tool",
+            "2020 'dspace' criterion without the tool offset",
+            bare.n_dspace,
+        ),
+        (
+            "original_reachable_no_tool",
+            "2020 'reachable' criterion without the tool offset",
+            bare.n_reachable,
+        ),
     ]
     if obstacles is not None:
-        kw = dict(tcp=ORIGINAL_TCP, joint_limits=True, clearance_options=clearance_options,
-                  progress=False)
+        kw = dict(
+            tcp=ORIGINAL_TCP, joint_limits=True, clearance_options=clearance_options, progress=False
+        )
         own = dspace(grid, R128, m, obstacles=[], **kw)
         col = dspace(grid, R128, m, obstacles=obstacles, **kw)
         rows += [
-            ("dexterous_self_collision_free",
-             "dexterous with a self-collision-free solution for each orientation",
-             int(own["dexterous"].sum())),
-            ("reachable_self_collision_free", "reachable with a self-collision-free solution",
-             int(own["reachable"].sum())),
-            ("dexterous_collision_free",
-             "dexterous with a solution free of self-collision and the obstacles for each "
-             "orientation", int(col["dexterous"].sum())),
-            ("reachable_collision_free",
-             "reachable with a solution free of self-collision and the obstacles",
-             int(col["reachable"].sum())),
+            (
+                "dexterous_self_collision_free",
+                "dexterous with a self-collision-free solution for each orientation",
+                int(own["dexterous"].sum()),
+            ),
+            (
+                "reachable_self_collision_free",
+                "reachable with a self-collision-free solution",
+                int(own["reachable"].sum()),
+            ),
+            (
+                "dexterous_collision_free",
+                "dexterous with a solution free of self-collision and the obstacles for each "
+                "orientation",
+                int(col["dexterous"].sum()),
+            ),
+            (
+                "reachable_collision_free",
+                "reachable with a solution free of self-collision and the obstacles",
+                int(col["reachable"].sum()),
+            ),
         ]
     return pd.DataFrame(rows, columns=["case", "description", "points"])

@@ -1,9 +1,9 @@
 """labkit.accuracy: registration, statistics, ISO 9283, graph sheet, entry points, comparison.
 
 Oracles: exact synthetic transforms, hand-computed statistics on tiny inputs, the linearised
-noise model checked over many seeded sessions, scipy's rotations and the original code's own
-construction (seed inventory §15) for the entry points, forward kinematics for the plans, and the
-real UR5e pendant readings for nominal vs calibrated.
+noise model checked over many seeded sessions, scipy's rotations and the 2020 code's own
+construction (``Accuracy_Testing/Rot1.py``) for the entry points, forward kinematics for the
+plans, and the real UR5e pendant readings for nominal vs calibrated.
 """
 
 from __future__ import annotations
@@ -13,8 +13,10 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from labkit import accuracy as acc
+from labkit.factory_calibration import load_calibration, model_from_dh_deltas
+from labkit.io import real_data_path
 from labkit.kinematics import fk
-from labkit.robots import UR5E, load_calibration, model_from_dh_deltas
+from labkit.robots import UR5E
 from labkit.singularity import gauges
 from labkit.transforms import matrix_from_rotvec, rotvec_from_matrix, transform_from_rp
 
@@ -221,8 +223,10 @@ def test_graph_sheet_recovers_known_error_field(rng):
     i, j = np.meshgrid(np.arange(4), np.arange(6), indexing="ij")
     e_sheet = np.stack([0.1 * j, -0.05 * i, 0.02 * (i + j)], -1) * MM  # in the sheet frame
     g = acc.graph_sheet(p, p + e_sheet @ R.T, tol_mm=0.5)
-    np.testing.assert_allclose(g.errors_sheet, e_sheet, atol=1e-15)
-    np.testing.assert_allclose(g.heat, np.linalg.norm(e_sheet, axis=-1), atol=1e-15)
+    # differences of coordinates 0.5 m from the base: round-off is about 1e-16 m per step, and the
+    # BLAS kernel decides the last bits; 1e-12 m is round-off level and far below the errors (µm)
+    np.testing.assert_allclose(g.errors_sheet, e_sheet, atol=1e-12)
+    np.testing.assert_allclose(g.heat, np.linalg.norm(e_sheet, axis=-1), atol=1e-12)
     np.testing.assert_allclose(g.T_base_sheet, T, atol=1e-12)
     np.testing.assert_allclose(g.uv, np.stack([0.025 * j, 0.025 * i], -1), atol=1e-14)
     assert g.flatness < 1e-14
@@ -264,7 +268,8 @@ def test_entry_points_match_scipy_construction(rng):
     for a, t in enumerate(tilts):
         for b, z in enumerate(azs):
             v = Rotation.from_euler("ZX", [z, t], degrees=True).apply([0.0, 0.0, 1.0])
-            np.testing.assert_allclose(e[a, b], target + 0.02 * v, atol=1e-15)
+            # two trigonometric constructions of points 0.5 m from the base: round-off level
+            np.testing.assert_allclose(e[a, b], target + 0.02 * v, atol=1e-12)
 
 
 def test_entry_points_reproduce_the_original_set():
@@ -279,7 +284,7 @@ def test_entry_points_reproduce_the_original_set():
             orig[a, b] = ORIG_TARGET_MM + 10.0 * Z @ X @ [0, 0, 1]
     # same set, shifted by three azimuth steps (180°)
     np.testing.assert_allclose(ours, np.roll(orig, 3, axis=1), atol=1e-9)
-    # the inventory's hand-checked item (30°, 60°) of the original = our (30°, 240°)
+    # the 2020 code's item (30°, 60°), checked by hand, = our (30°, 240°)
     np.testing.assert_allclose(ours[0, 3], [-615.6572933, -137.47226391, -195.63772909], atol=1e-6)
 
 
@@ -304,7 +309,7 @@ def test_entry_points_properties_with_general_axis(rng):
     for k in range(5):
         np.testing.assert_allclose(acc.entry_points(target[k], axis[k], 0.03, tilts, azs), e[k])
     down = acc.entry_points([0, 0, 0], [0, 0, -1], 1.0, [30.0], [90.0])[0, 0]
-    np.testing.assert_allclose(down, [0.5, 0.0, -np.cos(np.pi / 6)], atol=1e-15)
+    np.testing.assert_allclose(down, [0.5, 0.0, -np.cos(np.pi / 6)], atol=1e-12)
 
 
 def test_entry_points_validation():
@@ -327,7 +332,7 @@ def test_entry_points_validation():
     "direction", [[0, 0, -1], [0, 0, 1], [1, 0, 0], [0, 1, 0], [1, 1, 1], [-0.3, 0.2, -0.9]]
 )
 def test_needle_pose_is_a_frame_along_the_needle(direction):
-    """Vertical, horizontal and (1,1,1) needles: the original broke on each (inventory §5.2)."""
+    """Vertical, horizontal and (1,1,1) needles: the 2020 code broke on each."""
     entry = np.array([-0.4, 0.1, 0.3])
     d = np.asarray(direction, float) / np.linalg.norm(direction)
     target = entry + 0.05 * d
@@ -446,7 +451,7 @@ def test_compare_kinematics_synthetic(rng):
     c = acc.compare_kinematics(q, T[:, :3, 3], cal, R_meas=T[:, :3, :3])
     assert c.stats_calibrated.max < 1e-12 and c.explained == pytest.approx(1.0)
     np.testing.assert_allclose(
-        c.distance_nominal, np.linalg.norm(fk(q)[:, :3, 3] - T[:, :3, 3], axis=-1), atol=1e-15
+        c.distance_nominal, np.linalg.norm(fk(q)[:, :3, 3] - T[:, :3, 3], axis=-1), atol=1e-12
     )
     assert c.angle_calibrated.max() < 1e-12 and c.angle_nominal.min() > 0
     # a device frame: registration absorbs the unknown base pose
@@ -459,10 +464,10 @@ def test_compare_kinematics_synthetic(rng):
     assert len(c.table()) == 40
 
 
-def test_compare_kinematics_on_the_real_ur5e(refdata):
+def test_compare_kinematics_on_the_real_ur5e():
     import pandas as pd
 
-    base = refdata / "datasets" / "weijieyong__UR_kinematics_calib"
+    base = real_data_path("ur5e_weijieyong")  # shipped in data/real/
     df = pd.read_csv(base / "joint-eef-data.csv")
     q = np.deg2rad(df.iloc[:, :6].to_numpy(float))
     p = df.iloc[:, 6:9].to_numpy(float) * MM
@@ -499,7 +504,7 @@ def _sequential_plan_q(entries, target, model, tcp, n_line, q_ref=acc.HOME_Q):
     return out.reshape(np.shape(entries)[:-1] + (n_line, 6))
 
 
-NEEDLE_2020 = [-0.00152, 0.14978, 0.11279, 0.0, 0.0, np.pi]  # seed inventory §5.3
+NEEDLE_2020 = [-0.00152, 0.14978, 0.11279, 0.0, 0.0, np.pi]  # the 2020 needle holder TCP
 
 
 @pytest.mark.parametrize("tcp", [TCP, NEEDLE_2020], ids=["straight", "needle-2020"])
@@ -519,13 +524,18 @@ def test_plan_entries_picks_what_a_loop_of_ik_nearest_picks(tcp):
 
 
 def test_plan_entries_on_a_calibrated_model_matches_the_loop():
-    cal = model_from_dh_deltas([0, 4e-4, -6e-4, 5e-4, 2e-4, 0], [1e-4, 2e-4, -2e-4, 1e-4, 0, 0],
-                               [2e-4, 0, 0, -1e-4, -1e-4, 0], [2e-4, 3e-4, -1e-3, 2e-4, 1e-3, 0])
+    cal = model_from_dh_deltas(
+        [0, 4e-4, -6e-4, 5e-4, 2e-4, 0],
+        [1e-4, 2e-4, -2e-4, 1e-4, 0, 0],
+        [2e-4, 0, 0, -1e-4, -1e-4, 0],
+        [2e-4, 3e-4, -1e-3, 2e-4, 1e-3, 0],
+    )
     target = np.array([-0.5, -0.15, 0.1])
     entries = acc.entry_points(target, distance=0.05, tilt_deg=[30.0, 60.0], azimuth_deg=[90.0])
     plan = acc.plan_entries(entries, target, cal, tcp=TCP, n_line=4)
-    np.testing.assert_allclose(plan.q, _sequential_plan_q(entries, target, cal, TCP, 4),
-                               atol=1e-10)
-    np.testing.assert_allclose(fk(plan.q, cal, tcp=TCP),
-                               acc.needle_pose(entries[..., None, :], target,
-                                               np.linspace(0, 1, 4)), atol=1e-9)
+    np.testing.assert_allclose(plan.q, _sequential_plan_q(entries, target, cal, TCP, 4), atol=1e-10)
+    np.testing.assert_allclose(
+        fk(plan.q, cal, tcp=TCP),
+        acc.needle_pose(entries[..., None, :], target, np.linspace(0, 1, 4)),
+        atol=1e-9,
+    )

@@ -37,8 +37,11 @@ def tilted_rotations(rng, shape, tilt_deg=(30, 45), spin_deg=90):
     az = 2 * np.pi * np.arange(n) / n + rng.uniform(-0.4, 0.4, shape)
     tilt = np.deg2rad(rng.uniform(*tilt_deg, shape))
     axis = np.stack([np.cos(az), np.sin(az), np.zeros(shape)], -1)
-    return matrix_from_rotvec(axis * tilt[..., None]) @ R_DOWN @ rot_z(
-        np.deg2rad(rng.uniform(-spin_deg, spin_deg, shape)))
+    return (
+        matrix_from_rotvec(axis * tilt[..., None])
+        @ R_DOWN
+        @ rot_z(np.deg2rad(rng.uniform(-spin_deg, spin_deg, shape)))
+    )
 
 
 def pivot_transforms(R, noise_m=0.0, rng=None, t=TCP, p=POINT):
@@ -89,12 +92,16 @@ def test_tcp_matches_stacked_least_squares(rng):
     np.testing.assert_allclose(res.std_point, np.sqrt(np.diag(cov)[3:]), rtol=1e-8)
     assert res.condition == pytest.approx(cond, rel=1e-8)
     r = np.einsum("nij,j->ni", T[:, :3, :3], x[:3]) + T[:, :3, 3] - x[3:]
-    np.testing.assert_allclose(res.residuals, r, atol=1e-15)
+    # the estimates agree to 1e-12 m, so their residuals do (the rotations are unit)
+    np.testing.assert_allclose(res.residuals, r, atol=1e-12)
     assert res.rms == pytest.approx(np.sqrt(np.mean(np.sum(r**2, 1))))
     assert res.max == pytest.approx(np.linalg.norm(r, axis=1).max())
     # smallest pairwise rotation, brute force
-    ang = [(np.rad2deg(rotation_angle(T[i, :3, :3], T[j, :3, :3])), (i, j))
-           for i in range(7) for j in range(i + 1, 7)]
+    ang = [
+        (np.rad2deg(rotation_angle(T[i, :3, :3], T[j, :3, :3])), (i, j))
+        for i in range(7)
+        for j in range(i + 1, 7)
+    ]
     best = min(ang)
     assert res.min_rotation_deg == pytest.approx(best[0], abs=1e-6)
     assert tuple(res.closest_poses) == best[1]
@@ -168,8 +175,11 @@ def test_tcp_rejects_repeated_pose_naming_it(rng):
 def test_tcp_rejects_rotations_about_one_axis_naming_axis():
     # the classic mistake: turning the tool only about its own (flange z) axis
     R = R_DOWN @ rot_z(np.deg2rad([0.0, 90.0, 180.0, 270.0]))
-    with pytest.raises(ValueError, match=r"ill-conditioned.*same flange axis \(0\.00, 0\.00, "
-                                         r"1\.00\).*add a pose tilted by at least 30°"):
+    with pytest.raises(
+        ValueError,
+        match=r"ill-conditioned.*same flange axis \(0\.00, 0\.00, "
+        r"1\.00\).*add a pose tilted by at least 30°",
+    ):
         cal.tcp_position(pivot_transforms(R))
     # a slight tilt is still too little
     R2 = R.copy()
@@ -266,8 +276,11 @@ def test_plane_from_points_properties(xs, motion):
 
 
 def test_plane_from_points_rejects_coincident_and_collinear():
-    with pytest.raises(ValueError, match=r"p_x: expected a point at least 1 mm from p_origin, got "
-                                         r"0\.5 mm.*coincide"):
+    with pytest.raises(
+        ValueError,
+        match=r"p_x: expected a point at least 1 mm from p_origin, got "
+        r"0\.5 mm.*coincide",
+    ):
         cal.plane_from_points([0, 0, 0], [0.0005, 0, 0], [0, 0.1, 0])
     with pytest.raises(ValueError, match=r"p_y: .*from p_x"):
         cal.plane_from_points([0, 0, 0], [0.1, 0, 0], [0.1, 0.0002, 0])
@@ -297,7 +310,8 @@ def test_plane_fit_three_points_is_the_ur_feature(rng):
     P = rng.normal(size=(3, 3))
     fit = cal.plane_fit(P)
     np.testing.assert_allclose(fit.T_base_plane, cal.plane_from_points(*P), atol=1e-12)
-    np.testing.assert_allclose(fit.residuals, 0, atol=1e-15)
+    # zero up to round-off: about 1e-15 m for metre-sized coordinates, BLAS kernel dependent
+    np.testing.assert_allclose(fit.residuals, 0, atol=1e-12)
     assert np.all(np.isnan(fit.std_tilt_deg))
 
 
@@ -312,7 +326,8 @@ def test_plane_fit_recovers_plane_and_matches_svd(rng):
     n = np.linalg.svd(P - c)[2][-1]
     n = n * np.sign(n @ fit.normal)
     np.testing.assert_allclose(fit.normal, n, atol=1e-12)
-    np.testing.assert_allclose(fit.residuals, (P - c) @ n, atol=1e-15)
+    # normals 1e-12 apart, points 0.3 m from the centroid
+    np.testing.assert_allclose(fit.residuals, (P - c) @ n, atol=1e-12)
     d = fit.residuals
     assert fit.flatness == pytest.approx(d.max() - d.min())
     assert fit.max == pytest.approx(np.abs(d).max())
@@ -359,8 +374,9 @@ def test_tcp_orientation_aligns_tcp_with_plane(rng):
     R = cal.tcp_orientation(T_plane, T_flange)
     np.testing.assert_allclose(R, R_ft, atol=1e-12)
     np.testing.assert_allclose(T_flange[:3, :3] @ R, T_plane[:3, :3], atol=1e-12)
-    np.testing.assert_allclose(cal.tcp_orientation(T_plane, pose6_from_transform(T_flange)), R,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        cal.tcp_orientation(T_plane, pose6_from_transform(T_flange)), R, atol=1e-12
+    )
     # batch of flange poses against one plane
     Tb = np.stack([T_flange, np.eye(4)])
     Rb = cal.tcp_orientation(T_plane, Tb)
@@ -383,10 +399,12 @@ def test_tcp_pose_combines_position_and_orientation(rng):
 
 def test_urscript_formatting_validates():
     assert cal.urscript_set_target_payload(1.2, [0, -0.0, 0.05]) == (
-        "set_target_payload(1.2, [0.0, 0.0, 0.05])")
+        "set_target_payload(1.2, [0.0, 0.0, 0.05])"
+    )
     # rounded to 0.1 g and 1 µm before formatting
     assert cal.urscript_set_target_payload(1.23456, [1e-7, 0.0123456, 0.05]) == (
-        "set_target_payload(1.2346, [0.0, 0.012346, 0.05])")
+        "set_target_payload(1.2346, [0.0, 0.012346, 0.05])"
+    )
     with pytest.raises(ValueError, match="mass"):
         cal.urscript_set_target_payload(-1.0, [0, 0, 0])
     with pytest.raises(ValueError, match="pose6"):
@@ -421,8 +439,13 @@ def wrenches_flange(R, rng=None, sf=0.0, st_=0.0, m=MASS, c=COG):
 
 
 def to_base(R, w):
-    return np.concatenate([np.einsum("...ij,...j->...i", R, w[..., :3]),
-                           np.einsum("...ij,...j->...i", R, w[..., 3:])], -1)
+    return np.concatenate(
+        [
+            np.einsum("...ij,...j->...i", R, w[..., :3]),
+            np.einsum("...ij,...j->...i", R, w[..., 3:]),
+        ],
+        -1,
+    )
 
 
 def test_payload_exact_recovery_in_both_frames(rng):
@@ -430,8 +453,12 @@ def test_payload_exact_recovery_in_both_frames(rng):
     w = wrenches_flange(R)
     T = np.tile(np.eye(4), (6, 1, 1))
     T[:, :3, :3] = R
-    for poses, wr, frame in ((R, w, "flange"), (T, w, "flange"), (pose6_from_transform(T), w,
-                             "flange"), (R, to_base(R, w), "base")):
+    for poses, wr, frame in (
+        (R, w, "flange"),
+        (T, w, "flange"),
+        (pose6_from_transform(T), w, "flange"),
+        (R, to_base(R, w), "base"),
+    ):
         res = cal.payload(poses, wr, wrench_frame=frame)
         assert res.mass == pytest.approx(MASS, abs=1e-12)
         np.testing.assert_allclose(res.cog, COG, atol=1e-12)
@@ -484,8 +511,11 @@ def test_payload_unbiased_and_standard_errors_match_scatter():
     R = payload_rotations(rng, (n_sessions, 8))
     w = to_base(R, wrenches_flange(R, rng, 3.5, 0.2))
     res = cal.payload(R, w, wrench_frame="base")
-    for est, truth, std in ((res.mass, MASS, res.std_mass), (res.force_bias, F0,
-                            res.std_force_bias), (res.torque_bias, T0, res.std_torque_bias)):
+    for est, truth, std in (
+        (res.mass, MASS, res.std_mass),
+        (res.force_bias, F0, res.std_force_bias),
+        (res.torque_bias, T0, res.std_torque_bias),
+    ):
         err = np.asarray(est) - truth
         assert np.all(np.abs(err.mean(0)) < 4 * err.std(0) / np.sqrt(n_sessions))
         ratio = err.std(0) / np.sqrt(np.mean(np.asarray(std) ** 2, axis=0))
@@ -503,8 +533,11 @@ def test_payload_rejects_few_poses_and_the_estimate_payload_rule(rng):
         cal.payload(R, wrenches_flange(R))
     R = payload_rotations(rng, (5,))
     R[4] = R[1] @ matrix_from_rotvec([np.deg2rad(10.0), 0, 0])
-    with pytest.raises(ValueError, match=r"poses 1 and 4 differ by only 10\.00° .*less than "
-                                         r"π/\(2n\) = 18\.00° for n = 5 poses"):
+    with pytest.raises(
+        ValueError,
+        match=r"poses 1 and 4 differ by only 10\.00° .*less than "
+        r"π/\(2n\) = 18\.00° for n = 5 poses",
+    ):
         cal.payload(R, wrenches_flange(R))
     # 19° apart passes the rule
     R[4] = R[1] @ matrix_from_rotvec([np.deg2rad(19.0), 0, 0])
@@ -514,8 +547,11 @@ def test_payload_rejects_few_poses_and_the_estimate_payload_rule(rng):
 def test_payload_rejects_rotations_about_the_vertical():
     # tool down, turned about the vertical: the π/(2n) rule passes, gravity never changes
     R = rot_z(np.deg2rad([0.0, 90.0, 180.0, 270.0])) @ R_DOWN
-    with pytest.raises(ValueError, match=r"ill-conditioned payload fit.*gravity points within "
-                                         r"0\.0° of one direction \(0\.00, 0\.00, 1\.00\).*tilted"):
+    with pytest.raises(
+        ValueError,
+        match=r"ill-conditioned payload fit.*gravity points within "
+        r"0\.0° of one direction \(0\.00, 0\.00, 1\.00\).*tilted",
+    ):
         cal.payload(R, wrenches_flange(R))
 
 
@@ -524,8 +560,11 @@ def test_payload_rejects_two_gravity_directions():
     down = rot_z(np.deg2rad([0.0, 90.0])) @ R_DOWN
     side = rot_z(np.deg2rad([0.0, 90.0])) @ rot_x(np.pi / 2) @ R_DOWN
     R = np.concatenate([down, side])
-    with pytest.raises(ValueError, match=r"gravity points along only two directions .* in poses "
-                                         r"0, 1 and .* in poses 2, 3.*add poses with the tool"):
+    with pytest.raises(
+        ValueError,
+        match=r"gravity points along only two directions .* in poses "
+        r"0, 1 and .* in poses 2, 3.*add poses with the tool",
+    ):
         cal.payload(R, wrenches_flange(R))
     R5 = np.concatenate([R, (rot_x(np.pi / 2) @ rot_z(np.pi / 2) @ R_DOWN)[None]])
     cal.payload(R5, wrenches_flange(R5))  # a third direction fixes it
@@ -544,11 +583,17 @@ def test_payload_validates(rng):
 
 def test_payload_warns_outside_the_rating(rng):
     R = payload_rotations(rng, (6,))
-    with pytest.warns(cal.PayloadRatingWarning, match=r"6\.000 kg exceeds the UR5e rated payload "
-                                                      r"of 5 kg"):
+    with pytest.warns(
+        cal.PayloadRatingWarning,
+        match=r"6\.000 kg exceeds the UR5e rated payload "
+        r"of 5 kg",
+    ):
         cal.payload(R, wrenches_flange(R, m=6.0))
-    with pytest.warns(cal.PayloadRatingWarning, match=r"3\.000 kg with its centre of gravity 250 "
-                                                      r"mm .*envelope"):
+    with pytest.warns(
+        cal.PayloadRatingWarning,
+        match=r"3\.000 kg with its centre of gravity 250 "
+        r"mm .*envelope",
+    ):
         cal.payload(R, wrenches_flange(R, m=3.0, c=np.array([0, 0, 0.25])))
     with pytest.warns(cal.PayloadRatingWarning, match="not positive"):
         cal.payload(R, -wrenches_flange(R))
@@ -591,10 +636,11 @@ PUBLISHED_TORQUE = (0.05197, -0.15658, -0.07939, 0.12979)
 
 
 @pytest.fixture
-def ft_dataset(refdata):
-    d = refdata / "datasets" / "leledeyuan00__Gravity-Compensation-F-T-sensor"
-    df = lkio.load_ros_pose_wrench(d / "recorded_messages_pose.txt",
-                                   d / "recorded_messages_wrench.txt")
+def ft_dataset():
+    d = lkio.real_data_path("ft_sensor_leledeyuan00")  # shipped in data/real/
+    df = lkio.load_ros_pose_wrench(
+        d / "recorded_messages_pose.txt", d / "recorded_messages_wrench.txt"
+    )
     return (df[list(lkio.POSE_COLUMNS)].to_numpy(), df[list(lkio.WRENCH_COLUMNS)].to_numpy())
 
 
@@ -606,13 +652,15 @@ def test_real_ft_dataset_reproduces_published_fit(ft_dataset):
     np.testing.assert_allclose(res.force_bias, PUBLISHED_FORCE[1:], atol=6e-6)
     assert res.mass == pytest.approx(1.10, abs=0.005)  # "about 1.10 kg" at g = 9.82
     assert cal.payload(poses, wrench, wrench_frame="base", gravity=9.81).mass == pytest.approx(
-        10.80391 / 9.81, abs=1e-6)
+        10.80391 / 9.81, abs=1e-6
+    )
     # torque part: the author fits the CoG along the sensor z only; the full CoG agrees with it
     assert res.cog[2] == pytest.approx(PUBLISHED_TORQUE[0], abs=3 * res.std_cog[2])
     assert abs(res.cog[2] - PUBLISHED_TORQUE[0]) < 2e-4
     assert np.all(np.abs(res.cog[:2]) < 3 * res.std_cog[:2])
-    np.testing.assert_array_less(np.abs(res.torque_bias - PUBLISHED_TORQUE[1:]),
-                                 3 * res.std_torque_bias)
+    np.testing.assert_array_less(
+        np.abs(res.torque_bias - PUBLISHED_TORQUE[1:]), 3 * res.std_torque_bias
+    )
     assert res.rms_force < 0.5 and res.rms_torque < 0.01
     assert res.n_poses == 7 and res.min_rotation_deg > 90.0 / 7  # passes the π/(2n) rule
 
@@ -629,8 +677,9 @@ def test_payload_cov_cog_matches_scatter_and_std():
     w = wrenches_flange(R, rng, 1.0, 0.05)  # moderate noise: first-order propagation holds
     res = cal.payload(R, w)
     assert res.cov_cog.shape == (4000, 3, 3) and not res.cov_cog.flags.writeable
-    np.testing.assert_allclose(np.sqrt(np.diagonal(res.cov_cog, axis1=-2, axis2=-1)),
-                               res.std_cog, rtol=1e-12)
+    np.testing.assert_allclose(
+        np.sqrt(np.diagonal(res.cov_cog, axis1=-2, axis2=-1)), res.std_cog, rtol=1e-12
+    )
     np.testing.assert_allclose(res.cov_cog, np.swapaxes(res.cov_cog, -1, -2), atol=1e-18)
     observed = np.cov((res.cog - COG).T)
     predicted = np.mean(res.cov_cog, axis=0)
@@ -642,4 +691,5 @@ def test_tcp_pose_docstring_line_is_what_urscript_writes():
     from labkit.transforms import rot_z
 
     assert cal.tcp_pose([0, 0, 0.1], rot_z(np.pi)).urscript() == (
-        "set_tcp(p[0.0, 0.0, 0.1, 0.0, 0.0, 3.141593])")
+        "set_tcp(p[0.0, 0.0, 0.1, 0.0, 0.0, 3.141593])"
+    )

@@ -40,8 +40,17 @@ def test_tcp_json_uses_the_result_field_names():
     assert code == 0
     d = json.loads(out)
     res = cal.tcp_position(lkio.load_recording(DATA / "tcp_good_rtde.csv").flange_poses())
-    for f in ("tcp", "point", "residuals", "rms", "max", "std_tcp", "std_point", "condition",
-              "min_rotation_deg"):
+    for f in (
+        "tcp",
+        "point",
+        "residuals",
+        "rms",
+        "max",
+        "std_tcp",
+        "std_point",
+        "condition",
+        "min_rotation_deg",
+    ):
         np.testing.assert_allclose(d[f], getattr(res, f), rtol=1e-12, err_msg=f)
     assert d["procedure"] == "tcp" and d["format"] == "rtde" and d["n_poses"] == 8
     assert d["urscript"] == res.urscript() and d["warnings"] == []
@@ -75,29 +84,48 @@ def test_payload_output_and_json():
 
 def test_payload_warning_is_reported_not_fatal(tmp_path):
     s = datasets.simulate_payload_session(mass=7.0, rng=1)
-    meta = {"labkit_sidecar": 1, "procedure": "payload", "format": "pendant", "robot": "ur5e",
-            "date": "2024-05-14", "recorded_how": "test", "frames": {"wrench": "flange"},
-            "units": {}, "simulated": False}
-    path = lkio.write_pendant_csv(tmp_path / "heavy.csv",
-                                  lkio.pendant_frame(s.tcp_poses, wrenches=s.wrenches), meta)
+    meta = {
+        "labkit_sidecar": 1,
+        "procedure": "payload",
+        "format": "pendant",
+        "robot": "ur5e",
+        "date": "2024-05-14",
+        "recorded_how": "test",
+        "frames": {"wrench": "flange"},
+        "units": {},
+        "simulated": False,
+    }
+    path = lkio.write_pendant_csv(
+        tmp_path / "heavy.csv", lkio.pendant_frame(s.tcp_poses, wrenches=s.wrenches), meta
+    )
     code, out, err = run("calibrate", "payload", str(path), "--json")
     assert code == 0
     assert err.startswith("labkit: warning: payload: estimated mass")
     assert "exceeds the UR5e rated payload" in json.loads(out)["warnings"][0]
 
 
-@pytest.mark.parametrize("args, pattern", [
-    (("calibrate", "tcp", "{tmp}/missing.csv"), r"missing\.csv: file not found$"),
-    (("calibrate", "tcp", str(DATA / "payload_good.csv")),
-     r"recorded for the payload procedure .* not tcp; run `python -m labkit calibrate payload"),
-    (("calibrate", "tcp", "{tmp}/bad.csv"),
-     r"bad\.csv: row 2 \(line 3\), column 'y_mm': expected a finite number, got 'oops'"),
-    (("calibrate", "tcp", "{tmp}/three.csv"), r"at least 4 poses .* got 3"),
-])
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (("calibrate", "tcp", "{tmp}/missing.csv"), r"missing\.csv: file not found$"),
+        (
+            ("calibrate", "tcp", str(DATA / "payload_good.csv")),
+            r"recorded for the payload procedure .* not tcp; "
+            r"run `python -m labkit calibrate payload",
+        ),
+        (
+            ("calibrate", "tcp", "{tmp}/bad.csv"),
+            r"bad\.csv: row 2 \(line 3\), column 'y_mm': expected a finite number, got 'oops'",
+        ),
+        (("calibrate", "tcp", "{tmp}/three.csv"), r"at least 4 poses .* got 3"),
+    ],
+)
 def test_bad_input_one_line_error_and_exit_1(tmp_path, args, pattern):
     rows = (DATA / "tcp_good.csv").read_text().splitlines()
-    (tmp_path / "bad.csv").write_text("\n".join(
-        [rows[0], rows[1], re.sub(r"^([^,]+),([^,]+)", r"\1,oops", rows[2]), *rows[3:]]) + "\n")
+    (tmp_path / "bad.csv").write_text(
+        "\n".join([rows[0], rows[1], re.sub(r"^([^,]+),([^,]+)", r"\1,oops", rows[2]), *rows[3:]])
+        + "\n"
+    )
     (tmp_path / "three.csv").write_text("\n".join(rows[:4]) + "\n")
     for name in ("bad", "three"):
         (tmp_path / f"{name}.json").write_text((DATA / "tcp_good.json").read_text())
@@ -114,13 +142,20 @@ def test_usage_errors_exit_2(capsys):
 
 
 def test_python_dash_m_entry_point():
-    proc = subprocess.run([sys.executable, "-m", "labkit", "calibrate", "tcp",
-                           str(DATA / "tcp_poor.csv"), "--json"], capture_output=True, text=True,
-                          timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "labkit", "calibrate", "tcp", str(DATA / "tcp_poor.csv"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["condition"] > 10
-    proc = subprocess.run([sys.executable, "-m", "labkit", "calibrate", "plane",
-                           str(DATA / "tcp_poor.csv")], capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "labkit", "calibrate", "plane", str(DATA / "tcp_poor.csv")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 1 and proc.stderr.startswith("labkit: error: ")
 
 

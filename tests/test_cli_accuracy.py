@@ -16,7 +16,6 @@ from labkit import datasets
 from labkit import io as lkio
 
 DATA = datasets.DATA_DIR
-WJ = "datasets/weijieyong__UR_kinematics_calib"
 
 
 def run(*argv):
@@ -38,8 +37,9 @@ def test_text_output_and_verdicts():
     assert code == 0 and err == ""
     st = _physical("accuracy_grid_movej")
     assert f"max {st.max * 1e3:7.3f} mm" in out and "registered on 6 fiducials" in out
-    assert out.rstrip().splitlines()[-1] == (f"verdict: FAIL -- largest physical error "
-                                             f"{st.max * 1e3:.3f} mm > 0.5 mm")
+    assert out.rstrip().splitlines()[-1] == (
+        f"verdict: FAIL -- largest physical error {st.max * 1e3:.3f} mm > 0.5 mm"
+    )
     assert "calibrated model" in out and "explains" in out
     code, out, _ = run("accuracy", str(DATA / "accuracy_grid_movel.csv"))
     assert code == 0 and out.rstrip().splitlines()[-1].startswith("verdict: PASS")
@@ -62,13 +62,13 @@ def test_json_output_and_tolerance_option():
     assert d["units"]["RP"] == "m"
 
 
-def test_pendant_export_with_and_without_calibration(refdata):
-    path = refdata / WJ / "joint-eef-data.csv"
-    conf = refdata / WJ / "calibration.conf"
+def test_pendant_export_with_and_without_calibration():
+    path = lkio.real_data_path("ur5e_weijieyong", "joint-eef-data.csv")  # shipped real data
+    conf = lkio.real_data_path("ur5e_weijieyong", "calibration.conf")
     code, out, _ = run("accuracy", str(path), "--calibration", str(conf), "--json")
     d = json.loads(out)
     assert code == 0 and d["kind"] == "pendant_export"
-    assert d["nominal"]["max"] > 1e-3 and not d["nominal"]["passed"]  # README: 0.6-1.7 mm
+    assert d["nominal"]["max"] > 1e-3 and not d["nominal"]["passed"]  # PROVENANCE.md: 0.6-1.7 mm
     assert d["calibrated"]["max"] < 0.1e-3 and d["passed"] is True
     assert d["max_angle_deg"]["calibrated"] < 0.05 and d["explained"] > 0.99
     code, out, _ = run("accuracy", str(path))
@@ -89,7 +89,10 @@ def test_bad_input_is_one_line_with_exit_code_1(tmp_path):
 
 
 def test_runs_as_a_module():
-    p = subprocess.run([sys.executable, "-m", "labkit", "accuracy",
-                        str(DATA / "accuracy_grid_movel.csv")], capture_output=True, text=True,
-                       timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "labkit", "accuracy", str(DATA / "accuracy_grid_movel.csv")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 0 and "verdict: PASS" in p.stdout

@@ -1,8 +1,9 @@
 """Tests of labkit.collision.
 
 Oracles: brute-force dense sampling (with its own, simple point formulas), published geometry
-(UR5e DH numbers and the ROS 2 description's offsets), the seed inventory's measured regression
-cases, symmetry, invariance under rigid motions, batch == loop, and python-fcl when importable.
+(UR5e DH numbers and the ROS 2 description's offsets), the 2020 code's values measured by running
+it as regression cases, symmetry, invariance under rigid motions, batch == loop, and python-fcl
+when importable.
 """
 
 from __future__ import annotations
@@ -79,8 +80,11 @@ point = st.tuples(coords, coords, coords).map(np.array)
 def segment_pairs(draw):
     """Generic, zero-length, parallel, collinear and crossing segment pairs."""
     p1, p2, q1, q2 = (draw(point) for _ in range(4))
-    kind = draw(st.sampled_from(["generic", "point_a", "point_b", "points", "parallel",
-                                 "collinear", "crossing"]))
+    kind = draw(
+        st.sampled_from(
+            ["generic", "point_a", "point_b", "points", "parallel", "collinear", "crossing"]
+        )
+    )
     if kind in ("point_a", "points"):
         p2 = p1.copy()
     if kind in ("point_b", "points"):
@@ -103,22 +107,28 @@ def segment_pairs(draw):
 
 class TestSegmentSegment:
     def test_known_values(self):
-        assert C.segment_segment_distance([-1, 0, 0], [1, 0, 0], [0, -1, 0.3], [0, 1, 0.3]) == \
-            pytest.approx(0.3, abs=1e-15)
+        assert C.segment_segment_distance(
+            [-1, 0, 0], [1, 0, 0], [0, -1, 0.3], [0, 1, 0.3]
+        ) == pytest.approx(0.3, abs=1e-15)
         # parallel, overlapping: the offset
-        assert C.segment_segment_distance([0, 0, 0], [2, 0, 0], [1, 0.2, 0], [3, 0.2, 0]) == \
-            pytest.approx(0.2, abs=1e-15)
+        assert C.segment_segment_distance(
+            [0, 0, 0], [2, 0, 0], [1, 0.2, 0], [3, 0.2, 0]
+        ) == pytest.approx(0.2, abs=1e-15)
         # collinear, disjoint: the gap between the near ends
-        assert C.segment_segment_distance([0, 0, 0], [1, 0, 0], [3, 0, 0], [1.5, 0, 0]) == \
-            pytest.approx(0.5, abs=1e-15)
+        assert C.segment_segment_distance(
+            [0, 0, 0], [1, 0, 0], [3, 0, 0], [1.5, 0, 0]
+        ) == pytest.approx(0.5, abs=1e-15)
         # crossing at a point
-        assert C.segment_segment_distance([-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0]) == \
-            pytest.approx(0.0, abs=1e-15)
+        assert C.segment_segment_distance(
+            [-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0]
+        ) == pytest.approx(0.0, abs=1e-15)
         # points
-        assert C.segment_segment_distance([1, 2, 3], [1, 2, 3], [1, 2, 5], [1, 2, 5]) == \
-            pytest.approx(2.0, abs=1e-15)
-        assert C.segment_segment_distance([0, 0, 1], [0, 0, 1], [-1, 0, 0], [1, 0, 0]) == \
-            pytest.approx(1.0, abs=1e-15)
+        assert C.segment_segment_distance(
+            [1, 2, 3], [1, 2, 3], [1, 2, 5], [1, 2, 5]
+        ) == pytest.approx(2.0, abs=1e-15)
+        assert C.segment_segment_distance(
+            [0, 0, 1], [0, 0, 1], [-1, 0, 0], [1, 0, 0]
+        ) == pytest.approx(1.0, abs=1e-15)
 
     @settings(max_examples=100, deadline=None)
     @given(segment_pairs())
@@ -174,21 +184,25 @@ class TestSegmentSegment:
             assert d == pytest.approx(0.01, abs=1e-12)
         # millimetre scale and kilometre offsets
         p = np.array([1000.0, -2000.0, 500.0])
-        d = C.segment_segment_distance(p, p + [1e-3, 0, 0], p + [5e-4, -1e-3, 2e-4],
-                                       p + [5e-4, 1e-3, 2e-4])
+        d = C.segment_segment_distance(
+            p, p + [1e-3, 0, 0], p + [5e-4, -1e-3, 2e-4], p + [5e-4, 1e-3, 2e-4]
+        )
         assert d == pytest.approx(2e-4, abs=1e-12)
 
     def test_touching_contacts(self):
         # crossing segments and a T contact: clearance 0 (no exact-equality test involved)
-        assert C.segment_segment_distance([0, 0, 0], [1, 1, 1], [1, 0, 0], [0, 1, 1]) == \
-            pytest.approx(0.0, abs=1e-15)
-        assert C.segment_segment_distance([0, 0, 0], [2, 0, 0], [1, 0, 0], [1, 0, 1]) == \
-            pytest.approx(0.0, abs=1e-15)
+        assert C.segment_segment_distance(
+            [0, 0, 0], [1, 1, 1], [1, 0, 0], [0, 1, 1]
+        ) == pytest.approx(0.0, abs=1e-15)
+        assert C.segment_segment_distance(
+            [0, 0, 0], [2, 0, 0], [1, 0, 0], [1, 0, 1]
+        ) == pytest.approx(0.0, abs=1e-15)
         cp = C.closest_points_segment_segment([-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0])
         np.testing.assert_allclose(np.abs(cp.normal), [0, 0, 1], atol=1e-15)  # common normal
         # capsules touching exactly
-        assert C.capsule_distance([0, 0, 0], [1, 0, 0], 0.1, [0.5, 0.3, 0], [0.5, 0.3, 1], 0.2) \
-            == pytest.approx(0.0, abs=1e-15)
+        assert C.capsule_distance(
+            [0, 0, 0], [1, 0, 0], 0.1, [0.5, 0.3, 0], [0.5, 0.3, 1], 0.2
+        ) == pytest.approx(0.0, abs=1e-15)
 
     def test_capsule_distance(self, rng):
         P = rng.normal(size=(50, 4, 3))
@@ -196,11 +210,13 @@ class TestSegmentSegment:
         d = C.capsule_distance(P[:, 0], P[:, 1], r1, P[:, 2], P[:, 3], r2)
         ds = C.segment_segment_distance(P[:, 0], P[:, 1], P[:, 2], P[:, 3])
         np.testing.assert_allclose(d, ds - r1 - r2, atol=1e-15)
-        np.testing.assert_allclose(C.capsule_distance(P[:, 3], P[:, 2], r2, P[:, 1], P[:, 0], r1),
-                                   d, atol=1e-12)  # symmetric
+        np.testing.assert_allclose(
+            C.capsule_distance(P[:, 3], P[:, 2], r2, P[:, 1], P[:, 0], r1), d, atol=1e-12
+        )  # symmetric
         cp = C.capsule_distance(P[:, 0], P[:, 1], r1, P[:, 2], P[:, 3], r2, return_points=True)
-        np.testing.assert_allclose(cp.point_a, cp.point_b + cp.distance[:, None] * cp.normal,
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            cp.point_a, cp.point_b + cp.distance[:, None] * cp.normal, atol=1e-12
+        )
         # witnesses lie on the capsule surfaces
         on_a = C.segment_sphere_distance(P[:, 0], P[:, 1], cp.point_a, 0.0)
         on_b = C.segment_sphere_distance(P[:, 2], P[:, 3], cp.point_b, 0.0)
@@ -248,8 +264,11 @@ class TestSpherePlaneRectangleBox:
             hu = np.array([0.3, 0.0, 0.0])
         hv = np.cross(hu, w)
         if np.linalg.norm(hv) < 1e-3 * np.linalg.norm(hu):
-            hv = np.cross(hu, [0.0, 0.0, 1.0]) if abs(hu[2]) < 0.9 * np.linalg.norm(hu) \
+            hv = (
+                np.cross(hu, [0.0, 0.0, 1.0])
+                if abs(hu[2]) < 0.9 * np.linalg.norm(hu)
                 else np.cross(hu, [1.0, 0.0, 0.0])
+            )
         hv = hv / np.linalg.norm(hv) * hv_len
         cp = C.segment_rectangle_distance(p1, p2, c, hu, hv, return_points=True)
         oracle, err = bf_point_obstacle(p1, p2, lambda P: dist_rect(P, c, hu, hv))
@@ -259,8 +278,14 @@ class TestSpherePlaneRectangleBox:
         np.testing.assert_allclose(cp.point_a, cp.point_b + cp.distance * cp.normal, atol=1e-12)
 
     @settings(max_examples=100, deadline=None)
-    @given(point, point, point, point, st.tuples(*[st.floats(0.01, 1.0)] * 3).map(np.array),
-           st.booleans())
+    @given(
+        point,
+        point,
+        point,
+        point,
+        st.tuples(*[st.floats(0.01, 1.0)] * 3).map(np.array),
+        st.booleans(),
+    )
     def test_box_brute_force(self, p1, p2, c, rv, h, axis_aligned):
         R = np.eye(3) if axis_aligned else matrix_from_rotvec(rv * 3)
         cp = C.segment_box_distance(p1, p2, c, h, R, return_points=True)
@@ -272,14 +297,18 @@ class TestSpherePlaneRectangleBox:
     def test_box_degenerate_segments(self):
         h = np.array([0.1, 0.2, 0.3])
         # parallel to a face outside, along an edge, through the centre, a point inside
-        assert C.segment_box_distance([-1, 0.3, 0], [1, 0.3, 0], [0, 0, 0], h) == \
-            pytest.approx(0.1, abs=1e-15)
-        assert C.segment_box_distance([-1, 0.2, 0.3], [1, 0.2, 0.3], [0, 0, 0], h) == \
-            pytest.approx(0.0, abs=1e-15)
-        assert C.segment_box_distance([0, 0, -1], [0, 0, 1], [0, 0, 0], h) == \
-            pytest.approx(-0.1, abs=1e-15)
-        assert C.segment_box_distance([0.05, 0, 0], [0.05, 0, 0], [0, 0, 0], h) == \
-            pytest.approx(-0.05, abs=1e-15)
+        assert C.segment_box_distance([-1, 0.3, 0], [1, 0.3, 0], [0, 0, 0], h) == pytest.approx(
+            0.1, abs=1e-15
+        )
+        assert C.segment_box_distance([-1, 0.2, 0.3], [1, 0.2, 0.3], [0, 0, 0], h) == pytest.approx(
+            0.0, abs=1e-15
+        )
+        assert C.segment_box_distance([0, 0, -1], [0, 0, 1], [0, 0, 0], h) == pytest.approx(
+            -0.1, abs=1e-15
+        )
+        assert C.segment_box_distance([0.05, 0, 0], [0.05, 0, 0], [0, 0, 0], h) == pytest.approx(
+            -0.05, abs=1e-15
+        )
 
     def test_rigid_motion_invariance(self, rng):
         n = 100
@@ -298,20 +327,28 @@ class TestSpherePlaneRectangleBox:
             return np.einsum("nij,nj->ni", R, v)
 
         pairs = [
-            (C.segment_sphere_distance(p1, p2, c, r),
-             C.segment_sphere_distance(move(p1), move(p2), move(c), r)),
-            (C.segment_plane_distance(p1, p2, v0, nrm),
-             C.segment_plane_distance(move(p1), move(p2), move(v0), rot(nrm))),
-            (C.segment_rectangle_distance(p1, p2, c, hu, hv),
-             C.segment_rectangle_distance(move(p1), move(p2), move(c), rot(hu), rot(hv))),
-            (C.segment_box_distance(p1, p2, c, h, Rb),
-             C.segment_box_distance(move(p1), move(p2), move(c), h, R @ Rb)),
+            (
+                C.segment_sphere_distance(p1, p2, c, r),
+                C.segment_sphere_distance(move(p1), move(p2), move(c), r),
+            ),
+            (
+                C.segment_plane_distance(p1, p2, v0, nrm),
+                C.segment_plane_distance(move(p1), move(p2), move(v0), rot(nrm)),
+            ),
+            (
+                C.segment_rectangle_distance(p1, p2, c, hu, hv),
+                C.segment_rectangle_distance(move(p1), move(p2), move(c), rot(hu), rot(hv)),
+            ),
+            (
+                C.segment_box_distance(p1, p2, c, h, Rb),
+                C.segment_box_distance(move(p1), move(p2), move(c), h, R @ Rb),
+            ),
         ]
         for before, after in pairs:
             np.testing.assert_allclose(after, before, atol=1e-12)
 
     def test_report_table_crossings_all_detected(self, rng):
-        """The original's ``I[2] == 0`` missed 1015 of 10 000 real crossings (inventory §9)."""
+        """The 2020 ``I[2] == 0`` test missed 1015 of 10 000 real crossings."""
         n = 10_000
         x = np.stack([rng.uniform(-0.8, -0.25, n), rng.uniform(-0.75, 0.75, n), np.zeros(n)], -1)
         d = rng.normal(size=(n, 3))
@@ -330,11 +367,10 @@ class TestSpherePlaneRectangleBox:
         """A segment wholly inside the patient (z -10 ... -5 mm) was 'free' in the original."""
         p1, p2 = [-0.5, 0.0, -0.010], [-0.4, 0.1, -0.005]
         assert C.segment_plane_distance(p1, p2, [0, 0, 0], [0, 0, 1]) == pytest.approx(-0.010)
-        assert C.report_segment_plane(p1, p2, [0, 0, 0], [0, 0, 1]) > 0.0  # the report: "free"
+        assert C.report_segment_plane(p1, p2, [0, 0, 0], [0, 0, 1]) > 0.0  # the 2020 check: "free"
         assert bool(_legacy_plane_free(np.array([p1]) * 1000, np.array([p2]) * 1000)[0])
         box = C.Box.from_bounds((-0.8, -0.25), (-0.75, 0.75), (-0.3, 0.0))
         assert box.distance(p1, p2) == pytest.approx(-0.010)  # the deepest point, below the top
-
 
     def test_box_and_rectangle_dense_batch(self, rng):
         """The break-point kernel against dense sampling, on a batch mixing every kind of case.
@@ -359,17 +395,24 @@ class TestSpherePlaneRectangleBox:
         P = p1[:, None, :] + s[:, None] * (p2 - p1)[:, None, :]
         err = np.linalg.norm(p2 - p1, axis=1) / (2 * 4000) + 1e-12
         for cp, oracle, on_b in (
-            (C.segment_box_distance(p1, p2, c, h, R, return_points=True),
-             sdf_box(P, c, R, h).min(axis=1), lambda x: sdf_box(x, c, R, h)),
-            (C.segment_rectangle_distance(p1, p2, c, hu, hv, return_points=True),
-             dist_rect(P, c, hu, hv).min(axis=1), lambda x: dist_rect(x, c, hu, hv)),
+            (
+                C.segment_box_distance(p1, p2, c, h, R, return_points=True),
+                sdf_box(P, c, R, h).min(axis=1),
+                lambda x: sdf_box(x, c, R, h),
+            ),
+            (
+                C.segment_rectangle_distance(p1, p2, c, hu, hv, return_points=True),
+                dist_rect(P, c, hu, hv).min(axis=1),
+                lambda x: dist_rect(x, c, hu, hv),
+            ),
         ):
             assert np.all(cp.distance <= oracle + 1e-12)
             assert np.all(cp.distance >= oracle - err)
             np.testing.assert_allclose(on_b(cp.point_b), 0.0, atol=1e-12)  # on the boundary
             np.testing.assert_allclose(np.linalg.norm(cp.normal, axis=1), 1.0, atol=1e-12)
-            np.testing.assert_allclose(cp.point_a, cp.point_b + cp.distance[:, None] * cp.normal,
-                                       atol=1e-12)
+            np.testing.assert_allclose(
+                cp.point_a, cp.point_b + cp.distance[:, None] * cp.normal, atol=1e-12
+            )
             np.testing.assert_allclose(cp.point_a, p1 + cp.s[:, None] * (p2 - p1), atol=1e-12)
 
     def test_box_touching_and_barely_entering(self):
@@ -379,8 +422,9 @@ class TestSpherePlaneRectangleBox:
             z = 0.3 - depth
             d = C.segment_box_distance([-1, 0, z], [1, 0, z], [0, 0, 0], h)
             assert float(d) == pytest.approx(-depth, abs=1e-15)
-            r = C.segment_rectangle_distance([-1, 0, z - 0.3], [1, 0, z - 0.3], [0, 0, 0],
-                                             [0.1, 0, 0], [0, 0.2, 0])
+            r = C.segment_rectangle_distance(
+                [-1, 0, z - 0.3], [1, 0, z - 0.3], [0, 0, 0], [0.1, 0, 0], [0, 0.2, 0]
+            )
             assert float(r) == pytest.approx(abs(depth), abs=1e-15)
 
     def test_tiny_offsets_keep_unit_normals(self):
@@ -390,16 +434,23 @@ class TestSpherePlaneRectangleBox:
         """
         z = np.zeros(3)
         for tiny in (6.899750306930516e-159, 1e-200, 5e-310):
-            cps = [C.closest_points_segment_segment(z, z, z, [0, 0, tiny]),
-                   C.closest_points_segment_segment(z, [tiny, 0, 0], [0, tiny, 0], [0, tiny, 0]),
-                   C.segment_sphere_distance(z, [0, 0, tiny], [tiny, 0, 0], 0.0,
-                                             return_points=True),
-                   C.segment_box_distance([0, 0, 0.1 + tiny], [tiny, 0, 0.1 + tiny], z,
-                                          [0.1, 0.1, 0.1], return_points=True)]
+            cps = [
+                C.closest_points_segment_segment(z, z, z, [0, 0, tiny]),
+                C.closest_points_segment_segment(z, [tiny, 0, 0], [0, tiny, 0], [0, tiny, 0]),
+                C.segment_sphere_distance(z, [0, 0, tiny], [tiny, 0, 0], 0.0, return_points=True),
+                C.segment_box_distance(
+                    [0, 0, 0.1 + tiny],
+                    [tiny, 0, 0.1 + tiny],
+                    z,
+                    [0.1, 0.1, 0.1],
+                    return_points=True,
+                ),
+            ]
             for cp in cps:
                 assert np.linalg.norm(cp.normal) == pytest.approx(1.0, abs=1e-15)
-                np.testing.assert_allclose(cp.point_a, cp.point_b + cp.distance * cp.normal,
-                                           atol=1e-300)
+                np.testing.assert_allclose(
+                    cp.point_a, cp.point_b + cp.distance * cp.normal, atol=1e-300
+                )
         d = C.segment_segment_distance(z, z, [3e-160, 4e-160, 0], [3e-160, 4e-160, 0])
         assert float(d) == pytest.approx(5e-160, rel=1e-15)
 
@@ -409,7 +460,7 @@ def _table_args():
 
 
 def _legacy_plane_free(P1, P2):
-    """The original production plane test as the inventory §9 describes it (mm; True = free)."""
+    """The 2020 production plane test, as its code ran (mm; True = free)."""
     V0, n = np.array([-800.0, -750.0, 0.0]), np.array([0.0, 0.0, 1.0])
     u = (P2 - P1) / np.linalg.norm(P2 - P1, axis=1, keepdims=True)
     s = -((P1 - V0) @ n) / (u @ n)
@@ -417,28 +468,34 @@ def _legacy_plane_free(P1, P2):
     th = np.linalg.norm(P2 - P1, axis=1)
     d1, d2 = np.linalg.norm(P1 - inter, axis=1), np.linalg.norm(P2 - inter, axis=1)
     on_seg = ~((th < d1) | (th < d2))
-    inside = ((inter[:, 2] == 0) & (inter[:, 0] >= -800) & (inter[:, 0] <= -250)
-              & (inter[:, 1] >= -750) & (inter[:, 1] <= 750))
+    inside = (
+        (inter[:, 2] == 0)
+        & (inter[:, 0] >= -800)
+        & (inter[:, 0] <= -250)
+        & (inter[:, 1] >= -750)
+        & (inter[:, 1] <= 750)
+    )
     return ~(on_seg & inside)
 
 
 # ------------------------------------------------------------------------------------------------
-# the report's measures and needles
+# the 2020 measures and needles
 # ------------------------------------------------------------------------------------------------
 
 
 class TestReportMeasures:
-    def test_inventory_48_47_versus_1_0(self):
+    def test_2020_measure_48_47_versus_1_0(self):
         needle = C.Needle([0, 0, 0], [0, 0, 7], 1.6)
         a, b = [-50, 2.6, 4], [50, 2.6, 4]
         assert needle.report_distance(a, b) == pytest.approx(48.47, abs=5e-3)
         assert needle.distance(a, b) == pytest.approx(1.0, abs=1e-12)
         assert needle.chain_distance(a, b) == pytest.approx(1.0, abs=1e-12)
         # with the sphere centre computed independently: sqrt(50^2 + 2.6^2) - 1.6
-        assert C.report_segment_sphere(a, b, [0, 0, 4], 1.6) == \
-            pytest.approx(np.hypot(50, 2.6) - 1.6, abs=1e-12)
+        assert C.report_segment_sphere(a, b, [0, 0, 4], 1.6) == pytest.approx(
+            np.hypot(50, 2.6) - 1.6, abs=1e-12
+        )
 
-    def test_inventory_1_626_versus_0_935(self):
+    def test_2020_measure_1_626_versus_0_935(self):
         needle = C.Needle([2, 2, 1], [6, 8, 6], 1.6)
         a, b = [5, 5, 1], [9, 9, 1]
         assert needle.report_distance(a, b, miss="flag") == pytest.approx(1.626, abs=5e-4)
@@ -499,7 +556,7 @@ class TestReportMeasures:
         assert needle.report_distance(a, b) > 0.0
 
     def test_vertical_needle_detected(self):
-        """The original's ellipsoid gave NaN for a vertical needle and missed it (inventory §8)."""
+        """The 2020 ellipsoid test gave NaN for a vertical needle and missed it."""
         entry, target = np.array([-400.0, -100, 200]), np.array([-400.0, -100, 0])
         a, b = np.array([-500.0, -100, 100]), np.array([-300.0, -100, 100])
         assert _legacy_ellipsoid(a, b, entry, target) == -1  # "line misses": not detected
@@ -511,7 +568,7 @@ class TestReportMeasures:
 
 
 def _legacy_ellipsoid(P1, P2, entry, target, minor=20.12):
-    """The workflow's ellipsoid test as the inventory §8 describes it (mm): -1, 0 or 1."""
+    """The 2020 workflow's ellipsoid test, as its code ran (mm): -1, 0 or 1."""
     with np.errstate(invalid="ignore", divide="ignore"):
         M = (entry + target) / 2
         r1 = np.linalg.norm(entry - M)
@@ -533,8 +590,9 @@ def _legacy_ellipsoid(P1, P2, entry, target, minor=20.12):
         if np.all(np.isnan(roots)):
             return -1
         pts = P1 + roots[:, None] * seg
-        ok = (np.linalg.norm(pts - P1, axis=1) <= np.linalg.norm(seg)) & \
-            (np.linalg.norm(pts - P2, axis=1) <= np.linalg.norm(seg))
+        ok = (np.linalg.norm(pts - P1, axis=1) <= np.linalg.norm(seg)) & (
+            np.linalg.norm(pts - P2, axis=1) <= np.linalg.norm(seg)
+        )
         return 0 if ok.any() else 1
 
 
@@ -552,31 +610,43 @@ class TestObstacles:
         pl = C.Plane([0, 0, 0.1], [0, 0, 3])
         rect = C.Rectangle([0, 0, 0], [0.5, 0, 0], [0, 0.2, 0])
         box = C.Box([0, 0, 0], [0.1, 0.2, 0.3], matrix_from_rotvec([0.1, 0.2, 0.3]))
-        np.testing.assert_allclose(sph.distance(p1, p2, r),
-                                   C.segment_sphere_distance(p1, p2, sph.center, 0.4) - r)
-        np.testing.assert_allclose(cap.distance(p1, p2, r),
-                                   C.capsule_distance(p1, p2, r, [0, 0, 0], [0, 0, 1], 0.1))
-        np.testing.assert_allclose(pl.distance(p1, p2, r),
-                                   C.segment_plane_distance(p1, p2, [0, 0, 0.1], [0, 0, 1]) - r)
-        np.testing.assert_allclose(rect.distance(p1, p2, r), C.segment_rectangle_distance(
-            p1, p2, [0, 0, 0], [0.5, 0, 0], [0, 0.2, 0]) - r)
-        np.testing.assert_allclose(box.distance(p1, p2, r), C.segment_box_distance(
-            p1, p2, box.center, box.half_extents, box.rotation) - r)
+        np.testing.assert_allclose(
+            sph.distance(p1, p2, r), C.segment_sphere_distance(p1, p2, sph.center, 0.4) - r
+        )
+        np.testing.assert_allclose(
+            cap.distance(p1, p2, r), C.capsule_distance(p1, p2, r, [0, 0, 0], [0, 0, 1], 0.1)
+        )
+        np.testing.assert_allclose(
+            pl.distance(p1, p2, r), C.segment_plane_distance(p1, p2, [0, 0, 0.1], [0, 0, 1]) - r
+        )
+        np.testing.assert_allclose(
+            rect.distance(p1, p2, r),
+            C.segment_rectangle_distance(p1, p2, [0, 0, 0], [0.5, 0, 0], [0, 0.2, 0]) - r,
+        )
+        np.testing.assert_allclose(
+            box.distance(p1, p2, r),
+            C.segment_box_distance(p1, p2, box.center, box.half_extents, box.rotation) - r,
+        )
         for ob in (sph, cap, pl, rect, box):
             cp = ob.distance(p1, p2, r, return_points=True)
-            np.testing.assert_allclose(cp.point_a, cp.point_b + cp.distance[:, None] * cp.normal,
-                                       atol=1e-12)
+            np.testing.assert_allclose(
+                cp.point_a, cp.point_b + cp.distance[:, None] * cp.normal, atol=1e-12
+            )
 
     def test_batched_obstacles_broadcast(self, rng):
         centers = rng.normal(size=(5, 3))
         spheres = C.Sphere(centers, np.linspace(0.1, 0.5, 5))
         assert spheres.batch_shape == (5,)
         d = spheres.distance([0, 0, 0], [1, 0, 0])
-        loop = [C.Sphere(c, r).distance([0, 0, 0], [1, 0, 0])
-                for c, r in zip(centers, np.linspace(0.1, 0.5, 5), strict=True)]
+        loop = [
+            C.Sphere(c, r).distance([0, 0, 0], [1, 0, 0])
+            for c, r in zip(centers, np.linspace(0.1, 0.5, 5), strict=True)
+        ]
         np.testing.assert_allclose(d, loop)
-        assert C.Sphere([0, 0, 0], 0.1).distance(np.zeros((4, 2, 3)), np.ones((4, 2, 3))).shape \
-            == (4, 2)
+        assert C.Sphere([0, 0, 0], 0.1).distance(np.zeros((4, 2, 3)), np.ones((4, 2, 3))).shape == (
+            4,
+            2,
+        )
 
     def test_frozen_readonly(self):
         s = C.Sphere([0, 0, 0], 0.1)
@@ -588,8 +658,9 @@ class TestObstacles:
 
     def test_report_table(self):
         t = C.REPORT_TABLE
-        corners = t.center + np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) @ np.stack([t.half_u,
-                                                                                      t.half_v])
+        corners = t.center + np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) @ np.stack(
+            [t.half_u, t.half_v]
+        )
         np.testing.assert_allclose(np.sort(corners[:, 0]), [-0.8, -0.8, -0.25, -0.25])
         np.testing.assert_allclose(np.sort(corners[:, 1]), [-0.75, -0.75, 0.75, 0.75])
         assert t.distance([-0.5, 0.0, 0.2], [-0.5, 0.0, 0.1]) == pytest.approx(0.1)
@@ -615,6 +686,44 @@ class TestObstacles:
         with pytest.raises(ValueError, match="do not broadcast"):
             C.Sphere(np.zeros((4, 3)), np.ones(3))
 
+    def test_one_construction_mechanism(self):
+        """Every obstacle checks and freezes its fields in Obstacle.__post_init__, from _fields."""
+        center = np.array([0.0, 0.0, 0.0])
+        obstacles = [
+            C.Sphere(center, 0.1),
+            C.Capsule(center, [0, 0, 1], 0.1),
+            C.Needle(center, [0, 0, 1], 0.1, n_spheres=np.int64(3)),
+            C.Plane(center, [0, 0, 2]),
+            C.Rectangle(center, [0.5, 0, 0], [0, 0.2, 0]),
+            C.Box(center, [0.1, 0.2, 0.3]),
+        ]
+        for ob in obstacles:
+            assert "__post_init__" not in type(ob).__dict__
+            for name, _, _ in type(ob)._fields:
+                value = getattr(ob, name)
+                if isinstance(value, np.ndarray):
+                    assert value.dtype == np.float64 and not value.flags.writeable
+            assert all(not a.flags.writeable for _, a, _ in ob._params())
+        assert center.flags.writeable  # inputs are copied, not frozen
+        needle = obstacles[2]
+        assert type(needle.n_spheres) is int and needle.sphere_centers.shape == (3, 3)
+        np.testing.assert_array_equal(obstacles[-1].rotation, np.eye(3))
+
+    def test_a_new_obstacle_needs_only_its_tables(self):
+        @dataclasses.dataclass(frozen=True, eq=False)
+        class Ball(C.Obstacle):
+            center: np.ndarray
+            radius: np.ndarray
+            _kernel = staticmethod(C._k_sphere)
+            _fields = (("center", C._points, 1), ("radius", C._nonneg, 0))
+
+        ball = Ball([0, 0, 0], 0.5)
+        assert ball.distance([-1, 2, 0], [1, 2, 0]) == pytest.approx(1.5)
+        with pytest.raises(ValueError, match="radius"):
+            Ball([0, 0, 0], -1.0)
+        with pytest.raises(TypeError, match="Obstacle is not a concrete obstacle"):
+            C.Obstacle().distance([0, 0, 0], [1, 0, 0])
+
 
 # ------------------------------------------------------------------------------------------------
 # batch == loop, validation of the functions
@@ -626,11 +735,13 @@ FUNCS = {
     "segment_sphere_distance": lambda a: C.segment_sphere_distance(a[0], a[1], a[2], a[3][..., 0]),
     "segment_plane_distance": lambda a: C.segment_plane_distance(a[0], a[1], a[2], a[4]),
     "segment_rectangle_distance": lambda a: C.segment_rectangle_distance(
-        a[0], a[1], a[2], a[4], np.cross(a[4], a[5])),
+        a[0], a[1], a[2], a[4], np.cross(a[4], a[5])
+    ),
     "segment_box_distance": lambda a: C.segment_box_distance(a[0], a[1], a[2], a[3] + 0.1),
     "segment_segment_distance": lambda a: C.segment_segment_distance(a[0], a[1], a[2], a[4]),
-    "capsule_distance": lambda a: C.capsule_distance(a[0], a[1], a[3][..., 0], a[2], a[4],
-                                                     a[3][..., 1]),
+    "capsule_distance": lambda a: C.capsule_distance(
+        a[0], a[1], a[3][..., 0], a[2], a[4], a[3][..., 1]
+    ),
 }
 
 
@@ -655,8 +766,9 @@ def test_broadcasting_mixed_shapes(rng):
     p2 = rng.normal(size=(1, 4, 3))
     d = C.segment_segment_distance(p1, p2, [0, 0, 0], [1, 0, 0])
     assert d.shape == (5, 4)
-    assert d[2, 3] == pytest.approx(C.segment_segment_distance(p1[2, 0], p2[0, 3], [0, 0, 0],
-                                                               [1, 0, 0]))
+    assert d[2, 3] == pytest.approx(
+        C.segment_segment_distance(p1[2, 0], p2[0, 3], [0, 0, 0], [1, 0, 0])
+    )
 
 
 def test_function_validation():
@@ -684,7 +796,7 @@ def test_function_validation():
 # the robot capsule model and clearance
 # ------------------------------------------------------------------------------------------------
 
-HOME = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
+UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])  # arm straight up
 
 
 class TestLinkCapsules:
@@ -692,17 +804,27 @@ class TestLinkCapsules:
         """Endpoints from UR5e DH (d1, a2, a3, d4, d5, d6) and ROS 2 offsets (0.138, 0.007)."""
         d1, a2, a3, d4, d5, d6 = 0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996
         so, eo = 0.138, 0.007
-        chain = np.array([
-            [0, 0, 0.06], [0, 0, d1], [0, -so, d1], [a2, -so, d1], [a2, -eo, d1],
-            [a2 + a3, -eo, d1], [a2 + a3, -d4, d1], [a2 + a3, -d4, d1 - d5],
-            [a2 + a3, -d4 - d6, d1 - d5], [a2 + a3, -d4 - d6 - 0.2, d1 - d5],
-        ])
+        chain = np.array(
+            [
+                [0, 0, 0.06],
+                [0, 0, d1],
+                [0, -so, d1],
+                [a2, -so, d1],
+                [a2, -eo, d1],
+                [a2 + a3, -eo, d1],
+                [a2 + a3, -d4, d1],
+                [a2 + a3, -d4, d1 - d5],
+                [a2 + a3, -d4 - d6, d1 - d5],
+                [a2 + a3, -d4 - d6 - 0.2, d1 - d5],
+            ]
+        )
         caps = C.link_capsules(np.zeros(6), tcp=[0, 0, 0.2, 0, 0, 0], tool_radius=0.01)
         assert caps.names == C.LINK_NAMES
         np.testing.assert_allclose(caps.p1, chain[:-1], atol=1e-12)
         np.testing.assert_allclose(caps.p2, chain[1:], atol=1e-12)
-        np.testing.assert_allclose(caps.radius, [0.06, 0.06, 0.054, 0.06, 0.04, 0.045, 0.045,
-                                                 0.045, 0.01])
+        np.testing.assert_allclose(
+            caps.radius, [0.06, 0.06, 0.054, 0.06, 0.04, 0.045, 0.045, 0.045, 0.01]
+        )
 
     def test_radii_match_ros2_description(self, refdata):
         text = (refdata / "ros2_description" / "ur5e" / "physical_parameters.yaml").read_text()
@@ -731,8 +853,9 @@ class TestLinkCapsules:
         np.testing.assert_allclose(caps.p2[:, 2] - o[:, 2], UR5E.shoulder_offset * z1, atol=1e-12)
         np.testing.assert_allclose(caps.p1[:, 4] - o[:, 2], UR5E.elbow_offset * z1, atol=1e-12)
         np.testing.assert_allclose(caps.p2[:, 7], o[:, 6], atol=1e-12)
-        np.testing.assert_allclose(caps.p2[:, 8], fk(q, tcp=[0.01, 0.02, 0.15, 0, 0, 0])[:, :3, 3],
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            caps.p2[:, 8], fk(q, tcp=[0.01, 0.02, 0.15, 0, 0, 0])[:, :3, 3], atol=1e-12
+        )
 
     def test_self_pairs(self):
         for n in (8, 9):
@@ -743,7 +866,7 @@ class TestLinkCapsules:
             C.self_collision_pairs(12)
 
 
-NEEDLES = [  # Workflow_Testing/MainRun.py obstacle needles (inventory §24), mm -> m
+NEEDLES = [  # the 2020 Workflow_Testing/MainRun.py obstacle needles, mm -> m
     C.Needle([-0.400, -0.340, 0.300], [-0.381, -0.200, 0.0], 0.002),
     C.Needle([-0.592, 0.100, 0.350], [-0.393, -0.080, 0.0], 0.002),
     C.Needle([-0.400, -0.250, 0.200], [-0.500, -0.400, 0.0], 0.002),
@@ -754,22 +877,36 @@ class TestClearance:
     def test_matches_direct_queries(self, rng):
         q = rng.uniform(-np.pi, np.pi, (20, 6))
         tcp = [0, 0.05, 0.12, 0, 0, 0]
-        obs = NEEDLES + [C.Plane([0, 0, 0], [0, 0, 1]), C.REPORT_TABLE,
-                         C.Sphere([-0.3, 0, 0.4], 0.05),
-                         C.Box.from_bounds((-0.8, -0.25), (-0.75, 0.75), (-0.3, 0.0))]
+        obs = NEEDLES + [
+            C.Plane([0, 0, 0], [0, 0, 1]),
+            C.REPORT_TABLE,
+            C.Sphere([-0.3, 0, 0.4], 0.05),
+            C.Box.from_bounds((-0.8, -0.25), (-0.75, 0.75), (-0.3, 0.0)),
+        ]
         res = C.clearance(q, obs, tcp=tcp, tool_radius=0.02)
         caps = C.link_capsules(q, tcp=tcp, tool_radius=0.02)
         for k, ob in enumerate(obs):
-            np.testing.assert_allclose(res.distances[..., k],
-                                       ob.distance(caps.p1, caps.p2, caps.radius), atol=1e-13)
+            np.testing.assert_allclose(
+                res.distances[..., k], ob.distance(caps.p1, caps.p2, caps.radius), atol=1e-13
+            )
         for n, (i, j) in enumerate(res.self_pairs):
-            np.testing.assert_allclose(res.self_distances[:, n], C.capsule_distance(
-                caps.p1[:, i], caps.p2[:, i], caps.radius[i], caps.p1[:, j], caps.p2[:, j],
-                caps.radius[j]), atol=1e-13)
+            np.testing.assert_allclose(
+                res.self_distances[:, n],
+                C.capsule_distance(
+                    caps.p1[:, i],
+                    caps.p2[:, i],
+                    caps.radius[i],
+                    caps.p1[:, j],
+                    caps.p2[:, j],
+                    caps.radius[j],
+                ),
+                atol=1e-13,
+            )
         np.testing.assert_allclose(res.min_distance, res.distances.min(axis=(1, 2)))
         k = np.arange(20)
-        np.testing.assert_allclose(res.distances[k, res.closest_link, res.closest_obstacle],
-                                   res.min_distance)
+        np.testing.assert_allclose(
+            res.distances[k, res.closest_link, res.closest_obstacle], res.min_distance
+        )
         gap = np.linalg.norm(res.closest_points[:, 0] - res.closest_points[:, 1], axis=1)
         np.testing.assert_allclose(gap, np.abs(res.min_distance), atol=1e-12)
         gap = np.linalg.norm(res.self_closest_points[:, 0] - res.self_closest_points[:, 1], axis=1)
@@ -835,21 +972,32 @@ class TestClearance:
     def test_pairs_two_apart_are_constant(self, rng):
         """Why pairs j = i + 2 are not checked: their clearance is fixed by the design."""
         q = rng.uniform(-2 * np.pi, 2 * np.pi, (2000, 6))
-        caps = C.link_capsules(q, tcp=[0.0, 0.15, 0.11, 0, 0, 0])  # a needle holder, §5.3
+        caps = C.link_capsules(q, tcp=[0.0, 0.15, 0.11, 0, 0, 0])  # the 2020 needle holder
         r, so, eo = UR5E.radii, UR5E.shoulder_offset, UR5E.elbow_offset
         a2, a3, d4, d5, d6 = -UR5E.a[1], -UR5E.a[2], UR5E.d[3], UR5E.d[4], UR5E.d[5]
-        expect = {0: so - r["shoulder"] - r["upper_arm"], 1: a2 - r["shoulder"] - r["elbow"],
-                  2: so - eo - r["upper_arm"] - r["forearm"], 3: a3 - r["elbow"] - r["wrist"],
-                  4: d4 - eo - r["forearm"] - r["wrist"], 5: d5 - 2 * r["wrist"],
-                  6: d6 - 2 * r["wrist"]}
+        expect = {
+            0: so - r["shoulder"] - r["upper_arm"],
+            1: a2 - r["shoulder"] - r["elbow"],
+            2: so - eo - r["upper_arm"] - r["forearm"],
+            3: a3 - r["elbow"] - r["wrist"],
+            4: d4 - eo - r["forearm"] - r["wrist"],
+            5: d5 - 2 * r["wrist"],
+            6: d6 - 2 * r["wrist"],
+        }
         for i, value in expect.items():
-            d = C.capsule_distance(caps.p1[:, i], caps.p2[:, i], caps.radius[i],
-                                   caps.p1[:, i + 2], caps.p2[:, i + 2], caps.radius[i + 2])
+            d = C.capsule_distance(
+                caps.p1[:, i],
+                caps.p2[:, i],
+                caps.radius[i],
+                caps.p1[:, i + 2],
+                caps.p2[:, i + 2],
+                caps.radius[i + 2],
+            )
             np.testing.assert_allclose(d, value, atol=1e-12)
         assert not any(j - i == 2 for i, j in C.self_collision_pairs(9))
 
     def test_home_free_folded_elbow_collides(self):
-        res = C.clearance(np.stack([HOME, HOME + [0, 0, np.pi, 0, 0, 0]]), [])
+        res = C.clearance(np.stack([UPRIGHT, UPRIGHT + [0, 0, np.pi, 0, 0, 0]]), [])
         assert res.collision.tolist() == [False, True]
         # folded (x3 = -x2): wrist_1 runs beside the shoulder housing (both along z1), |a2 - a3|
         # = 0.0328 m apart
@@ -857,7 +1005,7 @@ class TestClearance:
         expect = abs(UR5E.a[1] - UR5E.a[2]) - UR5E.radii["shoulder"] - UR5E.radii["wrist"]
         assert res.self_distances[1, k] == pytest.approx(expect, abs=1e-12)
         assert res.min_self_distance[1] <= expect
-        assert not C.clearance(HOME, [], self_collision=False).collision
+        assert not C.clearance(UPRIGHT, [], self_collision=False).collision
 
     def test_link_below_patient_plane(self):
         # shoulder turned so that the stretched arm points down through the plane z = 0
@@ -870,10 +1018,10 @@ class TestClearance:
 
     def test_mount_plane_touches_base_and_allow(self):
         plane = C.Plane([0, 0, 0], [0, 0, 1])
-        res = C.clearance(HOME, [plane], margin=0.01)
+        res = C.clearance(UPRIGHT, [plane], margin=0.01)
         assert res.distances[0, 0] == pytest.approx(0.0, abs=1e-15)
         assert res.collision and res.closest_link == 0  # the base, within the margin
-        res = C.clearance(HOME, [plane], margin=0.01, allow=[("base", 0)])
+        res = C.clearance(UPRIGHT, [plane], margin=0.01, allow=[("base", 0)])
         assert not res.collision and res.closest_link != 0
         assert res.allowed[0, 0] and not res.obstacle_collision.any()
         assert res.distances[0, 0] == pytest.approx(0.0, abs=1e-15)  # still reported
@@ -881,9 +1029,9 @@ class TestClearance:
     def test_margin_and_empty(self):
         sph = C.Sphere([-0.3, -0.138, 0.4], 0.05)  # 0.3 m from the upright upper-arm tube axis
         d = 0.3 - 0.05 - UR5E.radii["upper_arm"]
-        assert C.clearance(HOME, [sph]).min_distance == pytest.approx(d, abs=1e-12)
-        assert not C.clearance(HOME, [sph], margin=d - 1e-6, self_collision=False).collision
-        assert C.clearance(HOME, [sph], margin=d + 1e-6, self_collision=False).collision
+        assert C.clearance(UPRIGHT, [sph]).min_distance == pytest.approx(d, abs=1e-12)
+        assert not C.clearance(UPRIGHT, [sph], margin=d - 1e-6, self_collision=False).collision
+        assert C.clearance(UPRIGHT, [sph], margin=d + 1e-6, self_collision=False).collision
         res = C.clearance(np.zeros((3, 6)), [])
         assert res.distances.shape == (3, 8, 0)
         assert np.all(np.isinf(res.min_distance)) and np.all(res.closest_link == -1)
@@ -901,24 +1049,24 @@ class TestClearance:
         with pytest.raises(ValueError, match=r"q: expected shape \(\.\.\., 6\)"):
             C.clearance(np.zeros(5), [])
         with pytest.raises(TypeError, match=r"obstacles\[1\]"):
-            C.clearance(HOME, [NEEDLES[0], "needle"])
+            C.clearance(UPRIGHT, [NEEDLES[0], "needle"])
         with pytest.raises(TypeError, match="obstacles"):
-            C.clearance(HOME, 3.0)
+            C.clearance(UPRIGHT, 3.0)
         with pytest.raises(ValueError, match="single obstacle"):
-            C.clearance(HOME, [C.Sphere(np.zeros((2, 3)), 0.1)])
+            C.clearance(UPRIGHT, [C.Sphere(np.zeros((2, 3)), 0.1)])
         with pytest.raises(ValueError, match="margin"):
-            C.clearance(HOME, [], margin=-0.1)
+            C.clearance(UPRIGHT, [], margin=-0.1)
         with pytest.raises(ValueError, match="tool_radius"):
-            C.clearance(HOME, [], tool_radius=0.02)
+            C.clearance(UPRIGHT, [], tool_radius=0.02)
         with pytest.raises(ValueError, match="allow"):
-            C.clearance(HOME, [NEEDLES[0]], allow=[("elbowz", 0)])
+            C.clearance(UPRIGHT, [NEEDLES[0]], allow=[("elbowz", 0)])
         with pytest.raises(ValueError, match="allow"):
-            C.clearance(HOME, [NEEDLES[0]], allow=[("base", 1)])
+            C.clearance(UPRIGHT, [NEEDLES[0]], allow=[("base", 1)])
         with pytest.raises(ValueError, match="tcp"):
-            C.clearance(HOME, [], tcp=np.zeros((2, 6)))
+            C.clearance(UPRIGHT, [], tcp=np.zeros((2, 6)))
 
     def test_frozen_result(self):
-        res = C.clearance(HOME, NEEDLES)
+        res = C.clearance(UPRIGHT, NEEDLES)
         with pytest.raises(dataclasses.FrozenInstanceError):
             res.margin = 1.0
 
@@ -943,6 +1091,7 @@ def test_python_fcl_cross_check(rng):
         if ours <= 1e-3:
             continue  # fcl reports overlaps differently (penetration is not a distance)
         res = fcl.DistanceResult()
-        theirs = fcl.distance(fcl_capsule(p[0], p[1], r1), fcl_capsule(p[2], p[3], r2),
-                              fcl.DistanceRequest(), res)
+        theirs = fcl.distance(
+            fcl_capsule(p[0], p[1], r1), fcl_capsule(p[2], p[3], r2), fcl.DistanceRequest(), res
+        )
         assert theirs == pytest.approx(ours, abs=1e-6)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
@@ -16,6 +14,7 @@ from labkit.transforms import (
     rotation_angle,
     transform_from_pose6,
 )
+from tests.tools.recordings import assert_same_recording
 
 
 def transforms(pose6):
@@ -27,8 +26,14 @@ def transforms(pose6):
 # --------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("make", [datasets.simulate_tcp_session, datasets.simulate_plane_session,
-                                  datasets.simulate_payload_session])
+@pytest.mark.parametrize(
+    "make",
+    [
+        datasets.simulate_tcp_session,
+        datasets.simulate_plane_session,
+        datasets.simulate_payload_session,
+    ],
+)
 def test_seeded_and_reproducible(make):
     a, b, c = make(rng=5), make(rng=5), make(rng=6)
     np.testing.assert_array_equal(a.flange_poses, b.flange_poses)
@@ -83,8 +88,9 @@ def test_payload_session_wrench_physics():
     f_flange = np.einsum("nji,j->ni", R, F) + tr["force_bias_N"]
     t_flange = np.einsum("nji,nj->ni", R, tau) + tr["torque_bias_Nm"]
     np.testing.assert_allclose(s.wrenches, np.c_[f_flange, t_flange], atol=1e-12)
-    b = datasets.simulate_payload_session(force_noise_N=0.0, torque_noise_Nm=0.0,
-                                          wrench_frame="base", rng=4)
+    b = datasets.simulate_payload_session(
+        force_noise_N=0.0, torque_noise_Nm=0.0, wrench_frame="base", rng=4
+    )
     np.testing.assert_allclose(b.wrenches[:, :3], np.einsum("nij,nj->ni", R, f_flange), atol=1e-12)
     np.testing.assert_allclose(b.wrenches[:, 3:], np.einsum("nij,nj->ni", R, t_flange), atol=1e-12)
     with pytest.raises(ValueError, match="wrench_frame"):
@@ -93,9 +99,13 @@ def test_payload_session_wrench_physics():
 
 def test_payload_session_noise():
     s = datasets.simulate_payload_session(400, rng=5)
-    clean = datasets.gravity_wrench(matrix_from_rotvec(s.flange_poses[:, 3:]),
-                                    mass=1.2, cog=(0, 0.03, 0.06), force_bias=(1.5, -0.8, 2.0),
-                                    torque_bias=(0.05, -0.03, 0.02))
+    clean = datasets.gravity_wrench(
+        matrix_from_rotvec(s.flange_poses[:, 3:]),
+        mass=1.2,
+        cog=(0, 0.03, 0.06),
+        force_bias=(1.5, -0.8, 2.0),
+        torque_bias=(0.05, -0.03, 0.02),
+    )
     d = s.wrenches - clean
     np.testing.assert_allclose(d.std(0), [3.5] * 3 + [0.2] * 3, rtol=0.15)
 
@@ -106,8 +116,9 @@ def test_rtde_stream_structure():
     t = df["timestamp"].to_numpy()
     np.testing.assert_allclose(np.diff(t), 1 / 25.0)
     q = df[list(lkio.RTDE_Q_COLUMNS)].to_numpy()
-    np.testing.assert_allclose(transforms(df[list(lkio.RTDE_POSE_COLUMNS)].to_numpy()), fk(q),
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        transforms(df[list(lkio.RTDE_POSE_COLUMNS)].to_numpy()), fk(q), atol=1e-9
+    )
     speed = np.abs(np.diff(q, axis=0)).max(1) * 25.0
     assert speed.max() <= 1.0472 + 1e-9
     poses = lkio.static_poses(df)
@@ -115,8 +126,13 @@ def test_rtde_stream_structure():
     np.testing.assert_allclose(poses[list(lkio.JOINT_COLUMNS)], s.q, atol=1e-12)
     # averaged force of 20 samples: within 5 sigma / sqrt(20) of the clean gravity wrench
     R = matrix_from_rotvec(s.flange_poses[:, 3:])
-    clean = datasets.gravity_wrench(R, mass=1.2, cog=(0, 0.03, 0.06),
-                                    force_bias=(1.5, -0.8, 2.0), torque_bias=(0.05, -0.03, 0.02))
+    clean = datasets.gravity_wrench(
+        R,
+        mass=1.2,
+        cog=(0, 0.03, 0.06),
+        force_bias=(1.5, -0.8, 2.0),
+        torque_bias=(0.05, -0.03, 0.02),
+    )
     f_base = np.einsum("nij,nj->ni", R, clean[:, :3])
     got = poses[list(lkio.WRENCH_COLUMNS[:3])].to_numpy()
     assert np.abs(got - f_base).max() < 5 * 3.5 / np.sqrt(20)
@@ -130,12 +146,16 @@ def test_rtde_stream_structure():
 def test_every_data_file_has_a_sidecar_and_loads():
     csvs = sorted(datasets.DATA_DIR.glob("*.csv"))
     # every file in data/ is listed by a generator table (chapter 6 adds ACCURACY_FILES)
-    listed = sorted(name for table in (datasets.DATA_FILES,
-                                       getattr(datasets, "ACCURACY_FILES", ()))
-                    for name, *_ in table)
+    listed = sorted(
+        name
+        for table in (datasets.DATA_FILES, getattr(datasets, "ACCURACY_FILES", ()))
+        for name, *_ in table
+    )
     assert [p.name for p in csvs] == listed
-    others = {p.name for p in datasets.DATA_DIR.iterdir()} - {p.name for p in csvs}
+    others = {p.name for p in datasets.DATA_DIR.iterdir() if p.is_file()} - {p.name for p in csvs}
     assert others == {lkio.sidecar_path(p).name for p in csvs}  # nothing but CSV + sidecar
+    # the only folder is real/, the real datasets (tests/test_real_data.py)
+    assert {p.name for p in datasets.DATA_DIR.iterdir() if p.is_dir()} <= {"real", "__pycache__"}
     calibration = {name for name, *_ in datasets.DATA_FILES}
     for path in (p for p in csvs if p.name in calibration):  # chapter 6 tests its own files
         rec = lkio.load_recording(path)
@@ -144,21 +164,42 @@ def test_every_data_file_has_a_sidecar_and_loads():
         assert meta["generator"]["call"].count("labkit.datasets.") >= 1
         assert meta["generator"]["regenerate"] == "python -m labkit.datasets --write data/"
         assert meta["ground_truth"] and meta["generator"]["noise_model"]
-        assert set(meta["units"]) == set(
-            path.read_text().splitlines()[0].replace(",", " ").split())
+        assert set(meta["units"]) == set(path.read_text().splitlines()[0].replace(",", " ").split())
         expected = {"tcp": 4, "plane": 4, "payload": 4}[rec.procedure]
         assert len(rec.poses) >= expected
 
 
 def test_data_is_what_the_documented_call_writes(tmp_path):
+    """To the written precision (one step, see labkit.io), not byte for byte: the simulator's
+    floats differ in their last bits between CPUs and BLAS kernels."""
     datasets.main(["--write", str(tmp_path)])
     for name, *_ in datasets.DATA_FILES:
-        ours, shipped = tmp_path / name, datasets.DATA_DIR / name
-        assert json.loads(lkio.sidecar_path(ours).read_text()) == json.loads(
-            lkio.sidecar_path(shipped).read_text())
-        a, b = lkio.load_recording(ours), lkio.load_recording(shipped)
-        num = [c for c in a.poses.columns if c != "point"]
-        np.testing.assert_allclose(a.poses[num].to_numpy(), b.poses[num].to_numpy(), atol=1e-9)
+        assert_same_recording(tmp_path / name, datasets.DATA_DIR / name)
+
+
+def test_data_files_are_written_at_the_stated_precision():
+    for name, fmt, *_ in datasets.DATA_FILES:
+        path = datasets.DATA_DIR / name
+        lines = path.read_text().splitlines()
+        sep = "," if fmt == "pendant" else " "
+        header = lines[0].split(sep)
+        table = lkio.PENDANT_DECIMALS if fmt == "pendant" else lkio.RTDE_DECIMALS
+        want = {
+            c: table[
+                c.rsplit("_", 1)[-1]
+                if fmt == "pendant"
+                else c
+                if c == "timestamp"
+                else c.rsplit("_", 1)[0]
+            ]
+            for c in header
+            if c != "point"
+        }
+        assert lkio.read_sidecar(path)["resolution"] == {c: 10.0**-d for c, d in want.items()}
+        for line in lines[1:]:
+            for col, cell in zip(header, line.split(sep), strict=True):
+                if col != "point":
+                    assert len(cell.split(".")[1]) == want[col], (name, col, cell)
 
 
 def test_shipped_sessions_recover_their_ground_truth():

@@ -2,12 +2,11 @@
 
 Oracles: the simulator's ground truth (the true robot, the tracker pose), independent plain-DH
 forward kinematics written here, the noise model's statistics, and the documented generator call
-(`python -m labkit.datasets --write DIR` must reproduce data/ byte for byte).
+(`python -m labkit.datasets --write DIR` must reproduce data/ to the precision labkit.io writes,
+compared numerically: not byte for byte, which differs between CPUs and BLAS kernels).
 """
 
 from __future__ import annotations
-
-import filecmp
 
 import numpy as np
 import pytest
@@ -17,6 +16,7 @@ from labkit import datasets
 from labkit.kinematics import fk
 from labkit.robots import UR5E
 from labkit.transforms import invert_transform, rot_x, rot_z, rotation_angle, transform_from_pose6
+from tests.tools.recordings import assert_same_recording
 
 
 def _dh_fk(q, model):
@@ -34,13 +34,16 @@ def _dh_fk(q, model):
 
 
 def test_true_and_factory_models_are_nominal_plus_their_deltas():
-    for model, deltas in ((datasets.accuracy_true_model(), datasets.ACCURACY_TRUE_DELTAS),
-                          (datasets.accuracy_factory_model(), datasets.ACCURACY_FACTORY_DELTAS)):
+    for model, deltas in (
+        (datasets.accuracy_true_model(), datasets.ACCURACY_TRUE_DELTAS),
+        (datasets.accuracy_factory_model(), datasets.ACCURACY_FACTORY_DELTAS),
+    ):
         np.testing.assert_allclose(model.a - UR5E.a, deltas["delta_a"], atol=1e-15)
         np.testing.assert_allclose(model.d - UR5E.d, deltas["delta_d"], atol=1e-15)
         np.testing.assert_allclose(model.alpha - UR5E.alpha, deltas["delta_alpha"], atol=1e-15)
-        np.testing.assert_allclose(model.theta_offset - UR5E.theta_offset,
-                                   deltas["delta_theta"], atol=1e-15)
+        np.testing.assert_allclose(
+            model.theta_offset - UR5E.theta_offset, deltas["delta_theta"], atol=1e-15
+        )
         assert model.kind == "calibrated"
 
 
@@ -79,10 +82,12 @@ def test_session_is_the_documented_simulation(commanded):
     T_cmd = transform_from_pose6(s.cmd_poses[robot])
     for k in (0, 17, 47):
         # reported = factory FK; truth = true FK plus repeatability scatter
-        np.testing.assert_allclose(transform_from_pose6(s.tcp_poses[robot][k]),
-                                   _dh_fk(q[k], fm) @ T_tcp, atol=1e-12)
+        np.testing.assert_allclose(
+            transform_from_pose6(s.tcp_poses[robot][k]), _dh_fk(q[k], fm) @ T_tcp, atol=1e-12
+        )
         assert np.linalg.norm(s.p_true[robot][k] - (_dh_fk(q[k], tm) @ T_tcp)[:3, 3]) < 6 * (
-            datasets.REPEAT_SIGMA_MM * 1e-3)
+            datasets.REPEAT_SIGMA_MM * 1e-3
+        )
         # the commanded pose is reached by the model that solved the IK
         model = UR5E if commanded == "movej" else fm
         np.testing.assert_allclose(_dh_fk(q[k], model) @ T_tcp, T_cmd[k], atol=1e-9)
@@ -147,12 +152,35 @@ def test_the_three_shipped_sessions_tell_the_chapter_story():
     assert np.all(np.abs(true_rp - datasets.REPEATABILITY_MM * 1e-3) < 0.01e-3)
 
 
-def test_the_documented_call_reproduces_data_byte_for_byte(tmp_path):
+def test_the_documented_call_reproduces_data_to_the_written_precision(tmp_path):
+    """Not byte for byte: the simulator's floats differ in their last bits between CPUs and BLAS
+    kernels, and a value on a rounding edge of the written precision comes out one step apart."""
     datasets.main(["--write", str(tmp_path)])
-    shipped = sorted(p.name for p in datasets.DATA_DIR.iterdir())
-    assert sorted(p.name for p in tmp_path.iterdir()) == shipped
-    for name in shipped:  # the calibration sessions and the accuracy sessions alike
-        assert filecmp.cmp(tmp_path / name, datasets.DATA_DIR / name, shallow=False), name
+    written = sorted(p.name for p in tmp_path.iterdir())
+    assert written == sorted(p.name for p in datasets.DATA_DIR.iterdir() if p.is_file())
+    for name in (n for n in written if n.endswith(".csv")):  # calibration and accuracy sessions
+        assert_same_recording(tmp_path / name, datasets.DATA_DIR / name)
+
+
+def test_accuracy_files_are_written_at_the_stated_precision():
+    from labkit import io as lkio
+
+    for name, *_ in datasets.ACCURACY_FILES:
+        meta = lkio.read_sidecar(datasets.DATA_DIR / name)
+        lines = (datasets.DATA_DIR / name).read_text().splitlines()
+        header = lines[0].split(",")
+        assert meta["resolution"] == {
+            c: lkio.written_resolution(c, "accuracy")
+            for c in header
+            if c not in ("kind", "point", "cycle")
+        }
+        for line in lines[1:]:
+            for col, cell in zip(header, line.split(","), strict=True):
+                if cell and col not in ("kind", "point", "cycle"):
+                    decimals = lkio.ACCURACY_DECIMALS[
+                        "meas_mm" if col.startswith("meas_") else col.rsplit("_", 1)[-1]
+                    ]
+                    assert len(cell.split(".")[1]) == decimals, (name, col, cell)
 
 
 def test_accuracy_sidecars_say_how_to_regenerate_them():
@@ -166,5 +194,9 @@ def test_accuracy_sidecars_say_how_to_regenerate_them():
         assert meta["generator"]["seed"] == kwargs["rng"] and meta["description"] == description
         header = (datasets.DATA_DIR / name).read_text().splitlines()[0].split(",")
         assert set(meta["units"]) == set(header)
-        assert set(meta["ground_truth"]) >= {"true_dh_deltas", "T_base_meas_pose6", "tcp_pose6",
-                                             "p_base_true_m"}
+        assert set(meta["ground_truth"]) >= {
+            "true_dh_deltas",
+            "T_base_meas_pose6",
+            "tcp_pose6",
+            "p_base_true_m",
+        }

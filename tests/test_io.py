@@ -27,9 +27,15 @@ ROWS = ["-491.8,-133.3,487.8,0.0,3.1416,0.0", "-400.0,-150.0,300.0,0.5,2.9,0.1"]
 
 def base_meta(procedure="tcp", fmt="pendant", **extra):
     meta = {
-        "labkit_sidecar": 1, "procedure": procedure, "format": fmt, "robot": "ur5e",
-        "date": "2024-05-14", "recorded_how": "test", "frames": {"pose": "base->flange"},
-        "units": {}, "simulated": False,
+        "labkit_sidecar": 1,
+        "procedure": procedure,
+        "format": fmt,
+        "robot": "ur5e",
+        "date": "2024-05-14",
+        "recorded_how": "test",
+        "frames": {"pose": "base->flange"},
+        "units": {},
+        "simulated": False,
     }
     meta.update(extra)
     return meta
@@ -68,20 +74,45 @@ def test_pendant_degrees_columns_and_joints(tmp_path):
     rows = ["-491.8,-133.3,487.8,0,180,0,0,-90,90,-90,-90,0"]
     df = lkio.load_pendant_csv(pendant_file(tmp_path, header, rows))
     np.testing.assert_allclose(df[["rx_rad", "ry_rad", "rz_rad"]].iloc[0], [0, np.pi, 0])
-    np.testing.assert_allclose(df[list(lkio.JOINT_COLUMNS)].iloc[0],
-                               np.deg2rad([0, -90, 90, -90, -90, 0]))
+    np.testing.assert_allclose(
+        df[list(lkio.JOINT_COLUMNS)].iloc[0], np.deg2rad([0, -90, 90, -90, -90, 0])
+    )
 
 
 def test_pendant_round_trip_through_writer(tmp_path, rng):
     poses = np.c_[rng.uniform(-0.6, 0.6, (5, 3)), matrix_to_rv(rng)]
     q = rng.uniform(-3, 3, (5, 6))
     w = rng.normal(size=(5, 6))
-    path = lkio.write_pendant_csv(tmp_path / "rt.csv", lkio.pendant_frame(poses, q=q, wrenches=w),
-                                  base_meta("payload", frames={"wrench": "flange"}))
+    path = lkio.write_pendant_csv(
+        tmp_path / "rt.csv",
+        lkio.pendant_frame(poses, q=q, wrenches=w),
+        base_meta("payload", frames={"wrench": "flange"}),
+    )
     rec = lkio.load_recording(path)
-    np.testing.assert_allclose(rec.tcp_poses(), poses, atol=1e-7)
-    np.testing.assert_allclose(rec.poses[list(lkio.JOINT_COLUMNS)], q, atol=1e-6)
-    np.testing.assert_allclose(rec.wrenches(), w, atol=1e-4)
+    # written as the pendant shows them: each number within half a step of the value
+    np.testing.assert_allclose(
+        rec.tcp_poses()[:, :3], poses[:, :3], atol=half_step("x_mm") / 1000.0, rtol=0
+    )
+    np.testing.assert_allclose(
+        rec.tcp_poses()[:, 3:], poses[:, 3:], atol=half_step("rx_rad"), rtol=0
+    )
+    np.testing.assert_allclose(
+        rec.poses[list(lkio.JOINT_COLUMNS)], q, atol=np.deg2rad(half_step("q1_deg")), rtol=0
+    )
+    np.testing.assert_allclose(rec.wrenches()[:, :3], w[:, :3], atol=half_step("fx_N"), rtol=0)
+    np.testing.assert_allclose(rec.wrenches()[:, 3:], w[:, 3:], atol=half_step("tx_Nm"), rtol=0)
+    assert path.read_text().splitlines()[1].split(",")[:4] == [
+        f"{poses[0, 0] * 1000:.2f}",
+        f"{poses[0, 1] * 1000:.2f}",
+        f"{poses[0, 2] * 1000:.2f}",
+        f"{poses[0, 3]:.4f}",
+    ]
+
+
+def half_step(column, kind="pendant"):
+    """Largest rounding error of a number the writer wrote: half its step, plus a little for the
+    float arithmetic of the unit conversion."""
+    return 0.5 * lkio.written_resolution(column, kind) * (1 + 1e-6)
 
 
 def matrix_to_rv(rng):
@@ -90,27 +121,51 @@ def matrix_to_rv(rng):
     return rotvec_from_matrix(matrix_from_rotvec(rng.normal(size=(5, 3))))
 
 
-@pytest.mark.parametrize("header, rows, rest", [
-    ("x_mm,y_mm,rx_rad,ry_rad,rz_rad", ["1,2,0,0,0"], r": column 'z_mm': missing"),
-    (HEADER + ",foo", [r + ",1" for r in ROWS], r": column 'foo': unexpected column"),
-    (HEADER, [ROWS[0], "-400.0,,300.0,0.5,2.9,0.1"],
-     r": row 2 \(line 3\), column 'y_mm': expected a finite number, got an empty cell"),
-    (HEADER, [ROWS[0], "-400.0,NaN,300.0,0.5,2.9,0.1"],
-     r": row 2 \(line 3\), column 'y_mm': expected a finite number, got NaN"),
-    (HEADER, ["-400.0,-150,abc,0.5,2.9,0.1"],
-     r": row 1 \(line 2\), column 'z_mm': expected a finite number, got 'abc'"),
-    (HEADER, [ROWS[0], "-400.0,-150.0,300.0,90.0,0.0,0.0"],
-     r": row 2 \(line 3\), column 'rx_rad': rotation vector .* norm 90 rad > 6\.28319 rad; "
-     r"these look like degrees"),
-    (HEADER, ["-0.4918,-0.1333,0.4878,0,3.14,0", "-0.4,-0.15,0.3,0.5,2.9,0.1"],
-     r": row 1 \(line 2\), column 'x_mm': every position is within 3 mm .*look like metres"),
-    (HEADER + ",q1_deg,q2_deg", [r + ",1,2" for r in ROWS], r": column 'q3_deg': missing"),
-    (HEADER + ",point", [ROWS[0] + ",origin", ROWS[1] + ",corner"],
-     r": row 2 \(line 3\), column 'point': expected one of origin, x_axis"),
-    ("x_mm,y_mm,y_mm,rx_rad,ry_rad,rz_rad", ROWS, r": column 'y_mm': appears twice"),
-    ("x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg", ["-400,-150,300,0,400,0"],
-     r": row 1 \(line 2\), column 'ry_deg': .*more than a full turn"),
-])
+@pytest.mark.parametrize(
+    "header, rows, rest",
+    [
+        ("x_mm,y_mm,rx_rad,ry_rad,rz_rad", ["1,2,0,0,0"], r": column 'z_mm': missing"),
+        (HEADER + ",foo", [r + ",1" for r in ROWS], r": column 'foo': unexpected column"),
+        (
+            HEADER,
+            [ROWS[0], "-400.0,,300.0,0.5,2.9,0.1"],
+            r": row 2 \(line 3\), column 'y_mm': expected a finite number, got an empty cell",
+        ),
+        (
+            HEADER,
+            [ROWS[0], "-400.0,NaN,300.0,0.5,2.9,0.1"],
+            r": row 2 \(line 3\), column 'y_mm': expected a finite number, got NaN",
+        ),
+        (
+            HEADER,
+            ["-400.0,-150,abc,0.5,2.9,0.1"],
+            r": row 1 \(line 2\), column 'z_mm': expected a finite number, got 'abc'",
+        ),
+        (
+            HEADER,
+            [ROWS[0], "-400.0,-150.0,300.0,90.0,0.0,0.0"],
+            r": row 2 \(line 3\), column 'rx_rad': rotation vector .* norm 90 rad > 6\.28319 rad; "
+            r"these look like degrees",
+        ),
+        (
+            HEADER,
+            ["-0.4918,-0.1333,0.4878,0,3.14,0", "-0.4,-0.15,0.3,0.5,2.9,0.1"],
+            r": row 1 \(line 2\), column 'x_mm': every position is within 3 mm .*look like metres",
+        ),
+        (HEADER + ",q1_deg,q2_deg", [r + ",1,2" for r in ROWS], r": column 'q3_deg': missing"),
+        (
+            HEADER + ",point",
+            [ROWS[0] + ",origin", ROWS[1] + ",corner"],
+            r": row 2 \(line 3\), column 'point': expected one of origin, x_axis",
+        ),
+        ("x_mm,y_mm,y_mm,rx_rad,ry_rad,rz_rad", ROWS, r": column 'y_mm': appears twice"),
+        (
+            "x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg",
+            ["-400,-150,300,0,400,0"],
+            r": row 1 \(line 2\), column 'ry_deg': .*more than a full turn",
+        ),
+    ],
+)
 def test_pendant_schema_errors_name_file_row_column(tmp_path, header, rows, rest):
     path = pendant_file(tmp_path, header, rows)
     with pytest.raises(lkio.RecordingError, match=err(path, rest)) as info:
@@ -159,14 +214,21 @@ def test_rtde_round_trip_and_still_segments(tmp_path, session, stream):
     first = path.read_text().splitlines()[0]
     assert first.split(" ")[:2] == ["timestamp", "actual_q_0"]  # record.py: space-separated
     loaded = lkio.load_rtde_csv(path)
-    np.testing.assert_allclose(loaded.to_numpy(), stream.to_numpy(), rtol=1e-11, atol=1e-12)
+    for col in stream.columns:  # each number within half a step of the written precision
+        np.testing.assert_allclose(
+            loaded[col], stream[col], atol=half_step(col, "rtde"), rtol=0, err_msg=col
+        )
     poses = lkio.static_poses(loaded)
     assert len(poses) == 6 and np.all(poses["n_samples"] == 10)
-    np.testing.assert_allclose(poses[list(lkio.POSE_COLUMNS[:3])], session.flange_poses[:, :3],
-                               atol=1e-9)
+    # the pose is fk of the joints (within about 1e-12 m of the session's), then written to 1e-9
+    np.testing.assert_allclose(
+        poses[list(lkio.POSE_COLUMNS[:3])], session.flange_poses[:, :3], atol=2e-9
+    )
     R = matrix_from_rotvec(poses[list(lkio.POSE_COLUMNS[3:])].to_numpy())
-    np.testing.assert_allclose(R, matrix_from_rotvec(session.flange_poses[:, 3:]), atol=1e-9)
-    np.testing.assert_allclose(poses[list(lkio.JOINT_COLUMNS)], session.q, atol=1e-9)
+    np.testing.assert_allclose(R, matrix_from_rotvec(session.flange_poses[:, 3:]), atol=2e-9)
+    np.testing.assert_allclose(
+        poses[list(lkio.JOINT_COLUMNS)], session.q, atol=half_step("actual_q_0", "rtde"), rtol=0
+    )
     # averaged forces: noise shrinks by sqrt(10) around zero (TCP session: no payload)
     assert np.abs(poses[list(lkio.WRENCH_COLUMNS[:3])].to_numpy()).max() < 5 * 3.5
 
@@ -193,18 +255,29 @@ def _set(df, row, col, value):
     return df
 
 
-@pytest.mark.parametrize("edit, rest", [
-    (lambda d: d.drop(columns="actual_q_3"), r": column 'actual_q_3': missing"),
-    (lambda d: d.assign(target_q_0=0.0), r": column 'target_q_0': unexpected column"),
-    (lambda d: d.assign(actual_TCP_pose_0=d["actual_TCP_pose_0"] * 1000),
-     r": row 1 \(line 2\), column 'actual_TCP_pose_\d': .* look like millimetres"),
-    (lambda d: d.assign(actual_q_1=np.rad2deg(d["actual_q_1"])),
-     r": row 1 \(line 2\), column 'actual_q_1': .* looks like degrees"),
-    (lambda d: _set(d, 2, "timestamp", 0.01),
-     r": row 3 \(line 4\), column 'timestamp': timestamps must increase"),
-    (lambda d: _set(d, 4, "actual_TCP_force_2", np.nan),
-     r": row 5 \(line 6\), column 'actual_TCP_force_2': expected a finite number, got NaN"),
-])
+@pytest.mark.parametrize(
+    "edit, rest",
+    [
+        (lambda d: d.drop(columns="actual_q_3"), r": column 'actual_q_3': missing"),
+        (lambda d: d.assign(target_q_0=0.0), r": column 'target_q_0': unexpected column"),
+        (
+            lambda d: d.assign(actual_TCP_pose_0=d["actual_TCP_pose_0"] * 1000),
+            r": row 1 \(line 2\), column 'actual_TCP_pose_\d': .* look like millimetres",
+        ),
+        (
+            lambda d: d.assign(actual_q_1=np.rad2deg(d["actual_q_1"])),
+            r": row 1 \(line 2\), column 'actual_q_1': .* looks like degrees",
+        ),
+        (
+            lambda d: _set(d, 2, "timestamp", 0.01),
+            r": row 3 \(line 4\), column 'timestamp': timestamps must increase",
+        ),
+        (
+            lambda d: _set(d, 4, "actual_TCP_force_2", np.nan),
+            r": row 5 \(line 6\), column 'actual_TCP_force_2': expected a finite number, got NaN",
+        ),
+    ],
+)
 def test_rtde_schema_errors_name_file_row_column(tmp_path, stream, edit, rest):
     path = tmp_path / "bad.csv"
     edit(stream).to_csv(path, index=False, sep=" ", na_rep="nan")
@@ -215,8 +288,9 @@ def test_rtde_schema_errors_name_file_row_column(tmp_path, stream, edit, rest):
 def test_rtde_payload_needs_forces(tmp_path, stream):
     path = tmp_path / "p.csv"
     stream.drop(columns=list(lkio.RTDE_FORCE_COLUMNS)).to_csv(path, index=False, sep=" ")
-    lkio.sidecar_path(path).write_text(json.dumps(
-        base_meta("payload", "rtde", frames={"wrench": "base"})))
+    lkio.sidecar_path(path).write_text(
+        json.dumps(base_meta("payload", "rtde", frames={"wrench": "base"}))
+    )
     assert "actual_TCP_force_0" not in lkio.load_rtde_csv(path).columns
     with pytest.raises(lkio.RecordingError, match=r"column 'actual_TCP_force_0': missing"):
         lkio.load_recording(path)
@@ -233,11 +307,20 @@ def test_rtde_torque_taken_at_a_tcp_is_moved_to_the_flange(tmp_path, session, st
     tau_flange = np.tile([0.4, -0.1, 0.2], (len(df), 1))
     r = T_tcp[:, :3, 3] - T_flange[:, :3, 3]
     df[list(lkio.RTDE_FORCE_COLUMNS)] = np.c_[F, tau_flange - np.cross(r, F)]  # about the TCP
-    path = lkio.write_rtde_csv(tmp_path / "t.csv", df, base_meta(
-        "payload", "rtde", frames={"wrench": "base"}, tcp_in_use=tcp.tolist()))
+    path = lkio.write_rtde_csv(
+        tmp_path / "t.csv",
+        df,
+        base_meta("payload", "rtde", frames={"wrench": "base"}, tcp_in_use=tcp.tolist()),
+    )
     rec = lkio.load_recording(path)
-    np.testing.assert_allclose(rec.wrenches()[:, 3:], tau_flange[: len(rec.poses)], atol=1e-9)
-    np.testing.assert_allclose(rec.flange_poses()[:, :3], session.flange_poses[:, :3], atol=1e-9)
+    # forces and torques written to 1e-6 (half a step of error each), the lever is 0.1 m
+    np.testing.assert_allclose(
+        rec.wrenches()[:, 3:],
+        tau_flange[: len(rec.poses)],
+        atol=lkio.written_resolution("actual_TCP_force_3", "rtde"),
+        rtol=0,
+    )
+    np.testing.assert_allclose(rec.flange_poses()[:, :3], session.flange_poses[:, :3], atol=2e-9)
 
 
 # --------------------------------------------------------------------------------------------
@@ -258,10 +341,15 @@ def test_sidecar_errors(tmp_path):
         lkio.sidecar_path(path).write_text(json.dumps(meta))
         with pytest.raises(lkio.RecordingError, match=rf"rec\.json: key '{key}': key missing"):
             lkio.load_recording(path)
-    cases = [({"procedure": "wobble"}, "procedure"), ({"format": "xlsx"}, "format"),
-             ({"simulated": True}, "generator"), ({"tcp_in_use": [0, 0, 0.1]}, "tcp_in_use"),
-             ({"procedure": "payload"}, "frames.wrench"), ({"gravity_m_s2": -9.8}, "gravity_m_s2"),
-             ({"labkit_sidecar": 7}, "labkit_sidecar")]
+    cases = [
+        ({"procedure": "wobble"}, "procedure"),
+        ({"format": "xlsx"}, "format"),
+        ({"simulated": True}, "generator"),
+        ({"tcp_in_use": [0, 0, 0.1]}, "tcp_in_use"),
+        ({"procedure": "payload"}, "frames.wrench"),
+        ({"gravity_m_s2": -9.8}, "gravity_m_s2"),
+        ({"labkit_sidecar": 7}, "labkit_sidecar"),
+    ]
     for change, key in cases:
         lkio.sidecar_path(path).write_text(json.dumps({**base_meta(), **change}))
         with pytest.raises(lkio.RecordingError, match=rf"rec\.json: key '{re.escape(key)}'"):
@@ -277,23 +365,41 @@ def test_recording_procedure_checks(tmp_path):
         lkio.load_recording(path)
     rows = [ROWS[0] + ",origin", ROWS[1] + ",x_axis", ROWS[1] + ",origin"]
     path = pendant_file(tmp_path, HEADER + ",point", rows, name="pl2.csv", meta=base_meta("plane"))
-    with pytest.raises(lkio.RecordingError,
-                       match=r"row 3 \(line 4\), column 'point': expected one row labelled "
-                             r"'origin', got 2"):
+    with pytest.raises(
+        lkio.RecordingError,
+        match=r"row 3 \(line 4\), column 'point': expected one row labelled "
+        r"'origin', got 2",
+    ):
         lkio.load_recording(path)
 
 
 def test_flange_poses_take_off_the_tcp_in_use(tmp_path):
     s = datasets.simulate_plane_session(rng=3)
     table = lkio.pendant_frame(s.tcp_poses, labels=s.labels)
-    path = lkio.write_pendant_csv(tmp_path / "p.csv", table,
-                                  base_meta("plane", tcp_in_use=list(s.tcp_in_use)))
+    path = lkio.write_pendant_csv(
+        tmp_path / "p.csv", table, base_meta("plane", tcp_in_use=list(s.tcp_in_use))
+    )
     rec = lkio.load_recording(path)
     np.testing.assert_allclose(rec.tcp_in_use, s.tcp_in_use)
     T = transform_from_pose6(rec.flange_poses())
-    np.testing.assert_allclose(T, transform_from_pose6(s.flange_poses), atol=1e-7)
-    np.testing.assert_allclose(T @ transform_from_pose6(s.tcp_in_use) @ invert_transform(
-        transform_from_pose6(rec.tcp_poses())), np.broadcast_to(np.eye(4), T.shape), atol=1e-12)
+    T_true = transform_from_pose6(s.flange_poses)
+    # the pendant's 0.0001 rad and 0.01 mm: a rotation error of up to sqrt(3) half steps, which
+    # the TCP offset turns into a position error of the flange
+    rot = np.sqrt(3) * half_step("rx_rad")
+    np.testing.assert_allclose(T[:, :3, :3], T_true[:, :3, :3], atol=rot, rtol=0)
+    np.testing.assert_allclose(
+        T[:, :3, 3],
+        T_true[:, :3, 3],
+        rtol=0,
+        atol=np.sqrt(3) * half_step("x_mm") / 1000.0 + rot * np.linalg.norm(s.tcp_in_use[:3]),
+    )
+    np.testing.assert_allclose(
+        T
+        @ transform_from_pose6(s.tcp_in_use)
+        @ invert_transform(transform_from_pose6(rec.tcp_poses())),
+        np.broadcast_to(np.eye(4), T.shape),
+        atol=1e-12,
+    )
     assert list(rec.labels()) == list(s.labels)
 
 
@@ -302,7 +408,7 @@ def snapshot(paths):
 
 
 def test_loaders_never_modify_their_input(tmp_path):
-    files = sorted(datasets.DATA_DIR.glob("*"))
+    files = sorted(p for p in datasets.DATA_DIR.rglob("*") if p.is_file())
     assert files
     before = snapshot(files)
     for csv in datasets.DATA_DIR.glob("*.csv"):
@@ -338,17 +444,22 @@ def test_writers_are_atomic(tmp_path, monkeypatch):
 # --------------------------------------------------------------------------------------------
 
 
-def test_ros_pose_wrench_refdata(refdata):
-    d = refdata / "datasets" / "leledeyuan00__Gravity-Compensation-F-T-sensor"
-    df = lkio.load_ros_pose_wrench(d / "recorded_messages_pose.txt",
-                                   d / "recorded_messages_wrench.txt")
+def test_ros_pose_wrench_of_the_shipped_ft_dataset():
+    d = lkio.real_data_path("ft_sensor_leledeyuan00")
+    df = lkio.load_ros_pose_wrench(
+        d / "recorded_messages_pose.txt", d / "recorded_messages_wrench.txt"
+    )
     raw = np.loadtxt(d / "recorded_messages_pose.txt", delimiter=",")
     assert len(df) == 7
     np.testing.assert_allclose(df[["x_m", "y_m", "z_m"]], raw[:, :3])
-    np.testing.assert_allclose(matrix_from_rotvec(df[list(lkio.POSE_COLUMNS[3:])].to_numpy()),
-                               matrix_from_quat_xyzw(raw[:, 3:]), atol=1e-12)
-    np.testing.assert_allclose(df[list(lkio.WRENCH_COLUMNS)],
-                               np.loadtxt(d / "recorded_messages_wrench.txt", delimiter=","))
+    np.testing.assert_allclose(
+        matrix_from_rotvec(df[list(lkio.POSE_COLUMNS[3:])].to_numpy()),
+        matrix_from_quat_xyzw(raw[:, 3:]),
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(
+        df[list(lkio.WRENCH_COLUMNS)], np.loadtxt(d / "recorded_messages_wrench.txt", delimiter=",")
+    )
 
 
 def test_ros_pose_wrench_errors(tmp_path):

@@ -1,7 +1,8 @@
-"""labkit.io helpers that find things: the shipped sessions in data/ and the public reference data.
+"""labkit.io helpers that find things: the shipped sessions in data/ and the real datasets in
+data/real/.
 
-Oracles: the files actually in data/ (listed with pathlib, read with json), temporary folders
-built here, and the refdata fixture of tests/conftest.py.
+Oracles: the files actually in data/ (listed with pathlib, read with json) and temporary folders
+built here.
 """
 
 from __future__ import annotations
@@ -21,8 +22,11 @@ CALIBRATION = ("tcp", "plane", "payload")
 
 
 def _sidecars():
-    return {p.stem: json.loads(p.read_text(encoding="utf-8")) for p in DATA.glob("*.json")
-            if (DATA / f"{p.stem}.csv").is_file()}
+    return {
+        p.stem: json.loads(p.read_text(encoding="utf-8"))
+        for p in DATA.glob("*.json")
+        if (DATA / f"{p.stem}.csv").is_file()
+    }
 
 
 def test_data_dir_is_the_projects_data_folder():
@@ -56,8 +60,9 @@ def test_every_calibration_session_loads_by_name_with_its_ground_truth():
 
 
 def test_session_path_accepts_a_name_or_a_file_name():
-    assert lkio.session_path("tcp_good") == lkio.session_path("tcp_good.csv") == \
-        DATA / "tcp_good.csv"
+    assert (
+        lkio.session_path("tcp_good") == lkio.session_path("tcp_good.csv") == DATA / "tcp_good.csv"
+    )
 
 
 @pytest.mark.parametrize("name", ["no_such_session", "../data/tcp_good", "data/tcp_good", ""])
@@ -101,11 +106,13 @@ def test_plane_points_and_orientation_pose_follow_the_labels():
     labels = list(rec.labels())
     P = rec.tcp_poses()[:, :3]
     pts = rec.plane_points()
-    np.testing.assert_array_equal(pts[:3], P[[labels.index(r) for r in ("origin", "x_axis",
-                                                                         "y_axis")]])
+    np.testing.assert_array_equal(
+        pts[:3], P[[labels.index(r) for r in ("origin", "x_axis", "y_axis")]]
+    )
     np.testing.assert_array_equal(pts[3:], P[[k for k, r in enumerate(labels) if r == "extra"]])
-    np.testing.assert_array_equal(rec.orientation_pose(),
-                                  rec.flange_poses()[labels.index("orientation")])
+    np.testing.assert_array_equal(
+        rec.orientation_pose(), rec.flange_poses()[labels.index("orientation")]
+    )
     assert lkio.load_session("plane_poor").plane_points().shape == (3, 3)
     with pytest.raises(lkio.RecordingError, match="plane_points: expected a plane recording"):
         lkio.load_session("tcp_good").plane_points()
@@ -120,38 +127,67 @@ def test_plane_recording_without_orientation_row(tmp_path):
     assert lkio.load_recording(tmp_path / "p.csv").orientation_pose() is None
 
 
-# ---------------------------------------------------------------------------- refdata
+# ---------------------------------------------------------------------------- real data
 
 
-def test_refdata_dir_honours_the_environment_variable(tmp_path, monkeypatch):
-    monkeypatch.setenv(lkio.REFDATA_ENV, str(tmp_path))
-    assert lkio.refdata_dir() == tmp_path.resolve()
-    monkeypatch.setenv(lkio.REFDATA_ENV, str(tmp_path / "missing"))
-    assert lkio.refdata_dir() is None and lkio.refdata_path("datasets") is None
+def test_real_data_dir_is_data_real():
+    assert lkio.REAL_DATA_DIR == DATA / "real" and lkio.REAL_DATA_DIR.is_dir()
+    assert lkio.real_data_path() == lkio.REAL_DATA_DIR
 
 
-def test_refdata_dir_defaults_to_shared_refdata_beside_the_project(tmp_path, monkeypatch):
-    monkeypatch.delenv(lkio.REFDATA_ENV, raising=False)
-    project = tmp_path / "project"
-    (project / "data").mkdir(parents=True)
-    monkeypatch.setattr(lkio, "DATA_DIR", project / "data")
-    assert lkio.refdata_dir() is None
-    (tmp_path / "shared" / "refdata" / "datasets").mkdir(parents=True)
-    assert lkio.refdata_dir() == (tmp_path / "shared" / "refdata").resolve()
-    assert lkio.refdata_path("datasets") == (tmp_path / "shared" / "refdata" / "datasets")
-    assert lkio.refdata_path("datasets", "nothing_here") is None
-    monkeypatch.setenv(lkio.REFDATA_ENV, "  ")  # blank counts as unset
-    assert lkio.refdata_dir() is not None
+def test_real_data_path_finds_the_shipped_files():
+    assert lkio.real_data_path("ur5e_weijieyong") == DATA / "real" / "ur5e_weijieyong"
+    path = lkio.real_data_path("ft_sensor_leledeyuan00", "recorded_messages_pose.txt")
+    assert path == DATA / "real" / "ft_sensor_leledeyuan00" / "recorded_messages_pose.txt"
+    assert path.is_file()
+    # one component with a slash is the same as two
+    assert lkio.real_data_path("ur5e_weijieyong/calibration.conf") == lkio.real_data_path(
+        "ur5e_weijieyong", "calibration.conf"
+    )
 
 
-@pytest.mark.parametrize("parts, error", [(("/etc",), ValueError), (("..", "x"), ValueError),
-                                          (("datasets", "../.."), ValueError), ((3,), TypeError)])
-def test_refdata_path_stays_inside(parts, error):
+def test_real_data_path_names_what_exists_when_a_name_is_wrong():
+    with pytest.raises(
+        ValueError,
+        match=r"parts: expected one of .*ft_sensor_leledeyuan00.*"
+        r"ur5e_weijieyong in real/, got 'ur5e'",
+    ):
+        lkio.real_data_path("ur5e")
+    with pytest.raises(
+        ValueError,
+        match=r"expected one of LICENSE, PROVENANCE\.md, "
+        r"calibration\.conf, .* in real/ur5e_weijieyong/, got "
+        r"'calibration\.yaml'",
+    ):
+        lkio.real_data_path("ur5e_weijieyong", "calibration.yaml")
+    with pytest.raises(ValueError, match=r"real/ur5e_weijieyong/LICENSE is a file, not a folder"):
+        lkio.real_data_path("ur5e_weijieyong", "LICENSE", "x")
+
+
+def test_real_data_path_follows_real_data_dir(tmp_path, monkeypatch):
+    (tmp_path / "mine").mkdir()
+    (tmp_path / ".hidden").mkdir()
+    monkeypatch.setattr(lkio, "REAL_DATA_DIR", tmp_path)
+    assert lkio.real_data_path("mine") == tmp_path / "mine"
+    with pytest.raises(ValueError, match=r"expected one of mine in real/, got '\.hidden'"):
+        lkio.real_data_path(".hidden")
+
+
+@pytest.mark.parametrize(
+    "parts, error",
+    [
+        (("/etc",), ValueError),
+        (("..", "x"), ValueError),
+        (("ur5e_weijieyong", "../.."), ValueError),
+        (("",), ValueError),
+        ((3,), TypeError),
+    ],
+)
+def test_real_data_path_stays_inside(parts, error):
     with pytest.raises(error, match="parts"):
-        lkio.refdata_path(*parts)
+        lkio.real_data_path(*parts)
 
 
-def test_refdata_helpers_find_the_reference_data_the_tests_use(refdata):
-    assert lkio.refdata_dir() == refdata.resolve()
-    ft = lkio.refdata_path("datasets", "leledeyuan00__Gravity-Compensation-F-T-sensor")
-    assert ft is not None and (ft / "recorded_messages_pose.txt").is_file()
+def test_the_old_reference_data_helpers_are_gone():
+    for name in ("refdata_dir", "refdata_path", "REFDATA_ENV"):
+        assert not hasattr(lkio, name) and name not in lkio.__all__

@@ -15,9 +15,10 @@ from hypothesis import strategies as st
 import labkit as lk
 from labkit.kinematics import SLOT_LABELS
 from labkit.robots import MODEL_NAMES, UR5E, get_model
+from labkit.scenarios import Q_HOME_2020
 from labkit.transforms import rotvec_from_matrix, transform_from_pose6
 
-HOME = np.array([0, -np.pi / 2, np.pi / 2, 0, np.pi / 2, np.pi])  # the 2020 report's home
+HOME = Q_HOME_2020
 
 
 def dh_reference(q, m):
@@ -64,7 +65,7 @@ def test_ur5e_upright_pose():
 
 
 def test_report_home_pose_and_joint_origins():
-    # original-code-inventory §3, §4: home flange and the six DH origins, measured on the original
+    # the home flange and the six DH origins as the 2020 code computed them
     T = lk.fk(HOME)
     np.testing.assert_allclose(T[:3, 3], [-0.4918, -0.1333, 0.4878], atol=1e-12)
     np.testing.assert_allclose(T[:3, :3], [[0, 0, -1], [1, 0, 0], [0, -1, 0]], atol=1e-12)
@@ -189,7 +190,7 @@ def test_named_regression_all_eight_solutions():
 def test_slot_labels_and_order():
     assert SLOT_LABELS[0] == ("left", "up", "up") and SLOT_LABELS[7] == ("right", "down", "down")
     assert len(set(SLOT_LABELS)) == 8
-    # the report's home pose and UR's zero pose are left-shoulder poses
+    # the 2020 home pose and UR's zero pose are left-shoulder poses
     assert SLOT_LABELS[int(lk.branch(HOME))][0] == "left"
     q = np.array([0.2, -1.3, 1.2, -1.4, 1.3, 0.1])  # a working pose, elbow up, wrist "up"
     assert SLOT_LABELS[int(lk.branch(q))] == ("left", "up", "up")

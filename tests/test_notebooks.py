@@ -65,8 +65,10 @@ def test_there_are_notebooks():
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
 def test_committed_notebook_carries_outputs_only_in_checked_cells(path):
     found = tool.problems(_read(path))
-    assert found == [], (f"{path.name}: {found}; run `make strip-notebooks` "
-                         "(python -m tests.tools.notebooks refresh notebooks/*.ipynb)")
+    assert found == [], (
+        f"{path.name}: {found}; run `make strip-notebooks` "
+        "(python -m tests.tools.notebooks refresh notebooks/*.ipynb)"
+    )
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
@@ -79,11 +81,14 @@ def test_notebook_hygiene(path):
             assert not re.search(pattern, cell.source, re.MULTILINE), f"{path.name} cell {i}: {why}"
         lines = [ln for ln in cell.source.splitlines() if ln.strip()]
         limit = MAX_LINES_STUB if re.search(r"^\s*def ", cell.source, re.MULTILINE) else MAX_LINES
-        assert len(lines) <= limit, (f"{path.name} cell {i} has {len(lines)} lines; keep code "
-                                     f"cells short (about 10 lines), logic lives in labkit")
+        assert len(lines) <= limit, (
+            f"{path.name} cell {i} has {len(lines)} lines; keep code "
+            f"cells short (about 10 lines), logic lives in labkit"
+        )
     setup = next(c for c in nb.cells if c.cell_type == "code")
-    assert re.search(r"^import labkit as lk$", setup.source, re.MULTILINE), \
+    assert re.search(r"^import labkit as lk$", setup.source, re.MULTILINE), (
         f"{path.name}: the first code cell must be the setup cell with `import labkit as lk`"
+    )
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=_ids(CHAPTERS))
@@ -92,12 +97,14 @@ def test_chapter_follows_the_skeleton(path):
     first = nb.cells[0]
     assert first.cell_type == "markdown"
     m = re.match(r"# (\d\d) · \S", first.source)
-    assert m and m.group(1) == path.name[:2], \
+    assert m and m.group(1) == path.name[:2], (
         f"{path.name}: the first cell must start with '# {path.name[:2]} · Title'"
+    )
     md = _md(nb)
     positions = [_section(md, h) for h in SKELETON]
-    assert all(p >= 0 for p in positions), \
+    assert all(p >= 0 for p in positions), (
         f"{path.name}: missing {[h for h, p in zip(SKELETON, positions, strict=True) if p < 0]}"
+    )
     assert positions == sorted(positions), f"{path.name}: sections must come in order {SKELETON}"
     goals = first.source.split("Learning goals", 1)[1] if "Learning goals" in first.source else ""
     bullets = re.findall(r"^- (\w+)", goals, re.MULTILINE)
@@ -105,9 +112,10 @@ def test_chapter_follows_the_skeleton(path):
     code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
     assert "lk.widgets." in code, f"{path.name}: the Explore section builds a widget app"
     assert re.search(r"lk\.exercises\.check_\w+\(", code), f"{path.name}: no exercise self-check"
-    assert any(tool.is_checked(c) for c in nb.cells), \
+    assert any(tool.is_checked(c) for c in nb.cells), (
         f"{path.name}: no `# NBVAL_CHECK_OUTPUT` cell prints the chapter's key numbers"
-    summary = md[_section(md, "Summary"):]
+    )
+    summary = md[_section(md, "Summary") :]
     assert re.search(r"\]\([^)]+\.ipynb\)", summary), f"{path.name}: link the next chapter"
 
 
@@ -122,11 +130,17 @@ def test_start_here_links_every_chapter():
 
 
 def _toy_notebook():
-    checked = new_code_cell("# NBVAL_CHECK_OUTPUT\nprint(1 + 1)", execution_count=7,
-                            outputs=[new_output("stream", name="stdout", text="2\n")])
-    plain = new_code_cell("fig", execution_count=8, metadata={"execution": {"x": "1"},
-                                                              "scrolled": True},
-                          outputs=[new_output("display_data", data={"text/plain": "Figure"})])
+    checked = new_code_cell(
+        "# NBVAL_CHECK_OUTPUT\nprint(1 + 1)",
+        execution_count=7,
+        outputs=[new_output("stream", name="stdout", text="2\n")],
+    )
+    plain = new_code_cell(
+        "fig",
+        execution_count=8,
+        metadata={"execution": {"x": "1"}, "scrolled": True},
+        outputs=[new_output("display_data", data={"text/plain": "Figure"})],
+    )
     nb = new_notebook(cells=[new_markdown_cell("# 99 · Toy"), checked, plain])
     nb.metadata["widgets"] = {"state": {}}
     nb.metadata["language_info"] = {"name": "python", "version": "3.11.7"}
@@ -188,10 +202,14 @@ def test_sanitize_file_masks_run_dependent_text_only():
             s = re.sub(regex, replace, s)
         return s
 
-    a = sanitize("<f at 0x7f3a2c1d0e50> id 1b4e28ba-2fa1-11d2-883f-0016d3cca427 "
-                 "model 9f86d081884c7d659a2feaa0c55ad015 /tmp/ipykernel_1/123.py")
-    b = sanitize("<f at 0x55d0aa01b2c0> id 6fa459ea-ee8a-3ca4-894e-db77e160355e "
-                 "model 2c26b46b68ffc68ff99b453c1d304134 /tmp/ipykernel_9/777.py")
+    a = sanitize(
+        "<f at 0x7f3a2c1d0e50> id 1b4e28ba-2fa1-11d2-883f-0016d3cca427 "
+        "model 9f86d081884c7d659a2feaa0c55ad015 /tmp/ipykernel_1/123.py"
+    )
+    b = sanitize(
+        "<f at 0x55d0aa01b2c0> id 6fa459ea-ee8a-3ca4-894e-db77e160355e "
+        "model 2c26b46b68ffc68ff99b453c1d304134 /tmp/ipykernel_9/777.py"
+    )
     assert a == b
     numbers = "X -817.20 mm  Y -232.90 mm  Z 62.80 mm  RX 1.5708  RY 0.0000  RZ 0.0000 rad"
     assert sanitize(numbers) == numbers  # never masks a checked number
@@ -215,22 +233,50 @@ def test_nbval_fails_when_a_checked_number_changes(tmp_path):
     assert altered != text
     cells = [new_code_cell(setup.source, execution_count=1)]
     for k, out in enumerate((text, altered)):
-        cells.append(new_code_cell(src, execution_count=k + 2,
-                                   outputs=[new_output("stream", name="stdout", text=out)]))
-    nbformat.write(new_notebook(cells=cells, metadata={"kernelspec": tool.KERNELSPEC}),
-                   tmp_path / "regression.ipynb")
+        cells.append(
+            new_code_cell(
+                src, execution_count=k + 2, outputs=[new_output("stream", name="stdout", text=out)]
+            )
+        )
+    nbformat.write(
+        new_notebook(cells=cells, metadata={"kernelspec": tool.KERNELSPEC}),
+        tmp_path / "regression.ipynb",
+    )
     (tmp_path / "pytest.ini").write_text("[pytest]\n")
     report = tmp_path / "report.xml"
     env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST_", "COV_"))}
     proc = subprocess.run(
-        [sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-sanitize-with", str(SANITIZE),
-         "--nbval-kernel-name", "python3", "-c", str(tmp_path / "pytest.ini"),
-         "--rootdir", str(tmp_path), "-p", "no:cacheprovider", f"--junitxml={report}",
-         "regression.ipynb"],
-        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "--nbval-lax",
+            "--nbval-sanitize-with",
+            str(SANITIZE),
+            "--nbval-kernel-name",
+            "python3",
+            "-c",
+            str(tmp_path / "pytest.ini"),
+            "--rootdir",
+            str(tmp_path),
+            "-p",
+            "no:cacheprovider",
+            f"--junitxml={report}",
+            "regression.ipynb",
+        ],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     cases = {c.get("name"): c for c in ET.parse(report).getroot().iter("testcase")}
-    outcome = {name: ("failed" if c.find("failure") is not None or c.find("error") is not None
-                      else "passed") for name, c in cases.items()}
+    outcome = {
+        name: (
+            "failed" if c.find("failure") is not None or c.find("error") is not None else "passed"
+        )
+        for name, c in cases.items()
+    }
     assert proc.returncode == 1, proc.stdout[-2000:]
     assert list(outcome.values()) == ["passed", "passed", "failed"], (outcome, proc.stdout[-2000:])
     assert "-817.21" in proc.stdout and "-817.20" in proc.stdout  # nbval shows the difference

@@ -11,7 +11,7 @@ import labkit.collision as collision
 import labkit.path as lp
 from labkit.kinematics import branch, fk, ik_nearest, joint_representatives
 from labkit.robots import UR5E
-from labkit.transforms import matrix_from_rotvec, rotation_angle
+from labkit.transforms import matrix_from_rotvec, rotation_angle, slerp
 
 Q_WORK = np.array([0.0, -1.2, 1.1, -0.9, 1.4, 0.0])
 
@@ -46,7 +46,7 @@ def test_arc_endpoints_height_and_plane(a, b, h, angle):
     u = lp.arc_direction(a, b, angle)
     assert abs(u @ e) < 1e-12 and np.linalg.norm(u) == pytest.approx(1.0)
     assert np.abs(rel @ np.cross(e, u)).max() < 1e-12
-    # the projection on the chord advances linearly from 0 to |b - a| (the report's x = C)
+    # the projection on the chord advances linearly from 0 to |b - a| (the 2020 x = C)
     assert np.allclose(rel @ e, np.linspace(0, np.linalg.norm(b - a), 2001), atol=1e-12)
 
 
@@ -66,7 +66,7 @@ def test_plane_angle_turns_the_hump_about_the_chord():
 
 
 def test_vertical_chord_is_not_degenerate():
-    # the 2020 generator divided by zero here (inventory §11.2)
+    # the 2020 generator divided by zero here
     a, b = np.array([-0.4, -0.1, 0.2]), np.array([-0.4, -0.1, 0.0])
     c = lp.sine_arc(a, b, 0.05, np.linspace(0, 6, 7), n=101)
     assert np.isfinite(c).all()
@@ -197,8 +197,9 @@ def test_ik_along_path_batches_and_marks_unreachable():
 # --------------------------------------------------------------------------------------------
 
 
-WAYPOINTS = np.array([Q_WORK, Q_WORK + [1.0, -0.3, 0.4, 0.2, -0.5, 2.0],
-                      Q_WORK + [0.5, 0.1, 0.1, 0.0, 0.0, 0.0]])
+WAYPOINTS = np.array(
+    [Q_WORK, Q_WORK + [1.0, -0.3, 0.4, 0.2, -0.5, 2.0], Q_WORK + [0.5, 0.1, 0.1, 0.0, 0.0, 0.0]]
+)
 
 
 @pytest.mark.parametrize("profile", ["linear", "quintic"])
@@ -264,7 +265,7 @@ def test_slerp_vs_matrix_average():
     R1 = matrix_from_rotvec([0.0, 0.0, 2.5])
     avg = 0.5 * (R0 + R1)
     assert _orthonormality_error(avg) > 0.3
-    R = lp._slerp(R0, R1, np.linspace(0, 1, 101))
+    R = slerp(R0, R1, np.linspace(0, 1, 101))
     assert _orthonormality_error(R) < 1e-14
 
 
@@ -317,7 +318,6 @@ def test_cartesian_line_unreachable_goal_raises():
 # --------------------------------------------------------------------------------------------
 
 
-
 def test_trajectory_clearance_is_the_collision_modules():
     needle = collision.Needle([-0.45, -0.3, 0.6], [-0.45, -0.3, 0.0], 0.01)
     tr = lp.joint_trajectory(WAYPOINTS[:2], obstacles=[needle, collision.REPORT_TABLE], dt=0.05)
@@ -326,6 +326,54 @@ def test_trajectory_clearance_is_the_collision_modules():
     assert np.allclose(tr.self_clearance, ref.min_self_distance)
     assert np.array_equal(tr.collision, (ref.min_distance <= 0) | (ref.min_self_distance <= 0))
     assert lp.joint_trajectory(WAYPOINTS[:2]).clearance is None
+
+
+def test_with_clearance_returns_a_read_only_copy():
+    tr = lp.joint_trajectory(WAYPOINTS[:2], dt=0.05)
+    n = len(tr.t)
+    d = np.linspace(-0.01, 0.1, n)
+    tr2 = tr.with_clearance(d, np.full(n, 0.2))
+    assert tr.clearance is None and np.array_equal(tr2.clearance, d)
+    assert not tr2.clearance.flags.writeable and tr2.collision[0] and not tr2.collision[-1]
+    d[0] = 5.0  # the trajectory keeps its own copy
+    assert tr2.clearance[0] == -0.01
+    with pytest.raises(ValueError, match=rf"clearance: expected shape \({n},\)"):
+        tr.with_clearance(np.zeros(n + 1), np.zeros(n))
+
+
+def test_trajectory_from_samples_records_given_tcp_poses():
+    q = Q_WORK + np.linspace(0, 0.2, 5)[:, None]
+    tcp = [0.0, 0.0, 0.1, 0.0, 0.0, 0.0]
+    T = fk(q, tcp=tcp)
+    tr = lp.trajectory_from_samples(np.arange(5.0), q, T_tcp=T)
+    np.testing.assert_array_equal(tr.T_tcp, T)
+    np.testing.assert_array_equal(
+        tr.T_tcp, lp.trajectory_from_samples(np.arange(5.0), q, tcp=tcp).T_tcp
+    )
+    with pytest.raises(ValueError, match=r"T_tcp: expected shape \(5, 4, 4\)"):
+        lp.trajectory_from_samples(np.arange(5.0), q, T_tcp=T[:4])
+
+
+def test_describe_closest_names_the_pair():
+    needle = collision.Needle([-0.3, -0.14, 0.6], [-0.3, -0.14, 0.0], 0.002)
+    obs = [needle, collision.REPORT_TABLE]
+    q = np.array([[0, -np.pi / 2, 0, -np.pi / 2, 0, 0], [0, -np.pi / 2, np.pi, 0, 0, 0]])
+    res = collision.clearance(q, obs)
+    link = res.link_names[int(res.closest_link[0])]
+    k = int(res.closest_obstacle[0])
+    assert (
+        lp.describe_closest(res, 0, obs, "obstacle")
+        == f"{link} to {type(obs[k]).__name__} obstacles[{k}]"
+    )
+    i, j = res.self_pairs[int(res.closest_self_pair[1])]
+    want = f"self-collision pair {res.link_names[i]}-{res.link_names[j]}"
+    assert lp.describe_closest(res, 1, obs, "self") == want
+    auto = lp.describe_closest(res, 1, obs)
+    closer_self = res.min_self_distance[1] < res.min_distance[1]
+    assert auto == (want if closer_self else lp.describe_closest(res, 1, obs, "obstacle"))
+    assert lp._describe_closest is lp.describe_closest  # the old name still works
+    with pytest.raises(ValueError, match="which: expected"):
+        lp.describe_closest(res, 0, obs, "nearest")
 
 
 # --------------------------------------------------------------------------------------------
@@ -404,8 +452,9 @@ def test_exhaustive_grid_equals_a_per_candidate_loop(wall_scene):
                 assert res.status_names[i, j] == "unreachable"
                 continue
             assert res.grid_clearance[i, j] == pytest.approx(r.min_distance.min(), abs=1e-9)
-            assert res.grid_self_clearance[i, j] == pytest.approx(r.min_self_distance.min(),
-                                                                  abs=1e-9)
+            assert res.grid_self_clearance[i, j] == pytest.approx(
+                r.min_self_distance.min(), abs=1e-9
+            )
             free = r.min_distance.min() > 0.01 and r.min_self_distance.min() > 0
             assert (res.status_names[i, j] in ("free", "dense_failed")) == free
     # the default (stop early) search agrees on the answer
@@ -474,16 +523,18 @@ def test_search_arc_validates_input_and_freezes_output(wall_scene):
 
 
 # --------------------------------------------------------------------------------------------
-# the report's "distance" (kept for comparison) and poses along an arc
+# the 2020 "distance" (kept for comparison) and poses along an arc
 # --------------------------------------------------------------------------------------------
 
 
 def _report_loop(q, a, b, h, n):
-    """The report's construction (work report §4.2, inventory §11.1), one point, plain Python."""
+    """The 2020 construction (``path_v1.py``), one point, plain Python."""
     import math
 
-    C = [a[0] + (b[0] - a[0]) * k / (n - 1) for k in range(n)]
-    B = [a[1] + (b[1] - a[1]) * k / (n - 1) for k in range(n)]
+    # n values from a to b, the ends exactly a and b (as numpy.linspace gives them: the query at
+    # x = b_x must fall in the last cell, and (b_x - a_x) * (n-1) / (n-1) can miss b_x by an ulp)
+    C = [a[0] + (b[0] - a[0]) * k / (n - 1) for k in range(n - 1)] + [b[0]]
+    B = [a[1] + (b[1] - a[1]) * k / (n - 1) for k in range(n - 1)] + [b[1]]
     y = [h * math.sin(math.pi * k / (n - 1)) + B[k] for k in range(n)]
     for k in range(n - 1):
         if C[k] <= q[0] <= C[k + 1]:
@@ -498,8 +549,13 @@ def _report_loop(q, a, b, h, n):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.floats(-20, 20, allow_nan=False), min_size=2, max_size=2),
-       st.floats(1, 30), st.floats(-5, 5), st.floats(0, 50), st.integers(2, 80))
+@given(
+    st.lists(st.floats(-20, 20, allow_nan=False), min_size=2, max_size=2),
+    st.floats(1, 30),
+    st.floats(-5, 5),
+    st.floats(0, 50),
+    st.integers(2, 80),
+)
 def test_report_arc_distance_is_the_reports_construction(q, length, ay, h, n):
     a, b = [0.0, ay], [length, ay + 0.3 * length]
     got = lp.report_arc_distance(q, a, b, h, n=n)
@@ -511,8 +567,9 @@ def test_report_arc_distance_is_the_reports_construction(q, length, ay, h, n):
 
 
 def test_the_reports_measure_is_not_a_distance():
-    # path_v1's demo: on the chord under the tall hump the report gives about the hump's height,
-    # more than the distance to an end of the curve (a point of the curve): no distance does that
+    # path_v1's demo: on the chord under the tall hump the 2020 measure gives about the hump's
+    # height, more than the distance to an end of the curve (a point of the curve): no distance
+    # does that
     a, b, h = [0.0, 0.0], [15.0, 0.0], 50.0
     pts = np.array([[1.0, 0.0], [5.0, 0.0], [8.0, 0.0], [8.5, 0.0], [14.0, 0.0], [14.2, 0.0]])
     rep, l_pt = lp.report_arc_distance(pts, a, b, h, n=75, return_point=True)
@@ -523,8 +580,9 @@ def test_the_reports_measure_is_not_a_distance():
     # its "point of intersection" is on the sampled curve's segment, above the point
     assert np.all(l_pt[:, 1] > 0)
     # decreasing x finds nothing (the 2020 demo path([-300, ...], [-491.8, ...]) printed [])
-    assert np.isnan(lp.report_arc_distance([[-400.0, -120.0]], [-300, -100], [-491.8, -133.3],
-                                           50.0, n=1087)).all()
+    assert np.isnan(
+        lp.report_arc_distance([[-400.0, -120.0]], [-300, -100], [-491.8, -133.3], 50.0, n=1087)
+    ).all()
     # the end point is special-cased to 0
     assert float(lp.report_arc_distance([15.0, 0.0], a, b, h, n=75)) == 0.0
 
@@ -536,16 +594,21 @@ def test_report_arc_distance_batches_and_validates():
     batch = lp.report_arc_distance(P, [0, 0], [15, 2], 7.0, n=40)
     assert np.array_equal(P, Pc) and batch.shape == (3, 4)
     for idx in np.ndindex(3, 4):
-        assert batch[idx] == pytest.approx(float(lp.report_arc_distance(P[idx], [0, 0], [15, 2],
-                                                                        7.0, n=40)))
+        assert batch[idx] == pytest.approx(
+            float(lp.report_arc_distance(P[idx], [0, 0], [15, 2], 7.0, n=40))
+        )
     with pytest.raises(ValueError, match=r"p: expected shape \(\.\.\., 2\)"):
         lp.report_arc_distance([1.0, 2.0, 3.0], [0, 0], [1, 0], 1.0)
     with pytest.raises(ValueError, match="n: expected an integer >= 2"):
         lp.report_arc_distance([1.0, 2.0], [0, 0], [1, 0], 1.0, n=1)
     with pytest.raises(ValueError, match="h: expected a value >= 0"):
         lp.report_arc_distance([1.0, 2.0], [0, 0], [1, 0], -1.0)
-    with pytest.raises(ValueError, match=r"b: expected shape \(2,\)"):
+    with pytest.raises(ValueError, match=r"b: expected shape \(2,\), got \(3,\)"):
         lp.report_arc_distance([1.0, 2.0], [0, 0], [1, 0, 0], 1.0)
+    with pytest.raises(ValueError, match=r"b: expected shape \(2,\), got \(2, 2\)"):
+        lp.report_arc_distance([1.0, 2.0], [0, 0], [[1, 0], [1, 0]], 1.0)
+    with pytest.raises(ValueError, match="a: expected finite values"):
+        lp.report_arc_distance([1.0, 2.0], [np.nan, 0], [1, 0], 1.0)
 
 
 def test_arc_poses_follow_the_arc_with_slerped_rotations():

@@ -2,7 +2,7 @@
 
 Oracles: the numerical determinant and SVD of labkit's Jacobian, plane geometry from the DH frames,
 finite differences of forward kinematics, brute-force sweeps, analytic roots, and the 2020 code's
-results as measured by running it (inventory §14).
+results as measured by running it.
 """
 
 from __future__ import annotations
@@ -15,11 +15,12 @@ from hypothesis.extra.numpy import arrays
 
 import labkit as lk
 from labkit import singularity as sg
+from labkit.scenarios import Q_HOME_2020
 from labkit.transforms import rotation_angle
 
 UR5E = lk.UR5E
 A2, A3, D4, D5 = UR5E.a[1], UR5E.a[2], UR5E.d[3], UR5E.d[4]
-HOME = np.array([0, -np.pi / 2, np.pi / 2, 0, np.pi / 2, np.pi])
+HOME = Q_HOME_2020
 GENERIC = np.array([0.5, -1.0, 1.2, -0.7, 1.0, 0.3])
 
 # subnormal angles only make LAPACK's det underflow (a warning, not a kinematics question)
@@ -107,9 +108,16 @@ def test_batch_equals_loop(rng, batch):
 def test_large_batch_uses_blocks_consistently(rng):
     q = _random_q(rng, 100_003)  # several blocks, threads, a ragged last block
     g = sg.gauges(q)
-    expect = np.stack([np.sin(q[:, 2]), np.sin(q[:, 4]),
-                       A2 * np.cos(q[:, 1]) + A3 * np.cos(q[:, 1] + q[:, 2])
-                       + D5 * np.sin(q[:, 1] + q[:, 2] + q[:, 3])], -1)
+    expect = np.stack(
+        [
+            np.sin(q[:, 2]),
+            np.sin(q[:, 4]),
+            A2 * np.cos(q[:, 1])
+            + A3 * np.cos(q[:, 1] + q[:, 2])
+            + D5 * np.sin(q[:, 1] + q[:, 2] + q[:, 3]),
+        ],
+        -1,
+    )
     np.testing.assert_allclose(g.stack(), expect, atol=1e-15)
 
 
@@ -140,8 +148,9 @@ def test_gauges_validation():
 def test_other_models_use_their_own_geometry(rng):
     q = _random_q(rng, 300)
     for name in ("ur10e", "ur3", "ur5"):
-        np.testing.assert_allclose(sg.gauges(q, name).det, np.linalg.det(lk.jacobian(q, name)),
-                                   rtol=1e-9, atol=1e-13)
+        np.testing.assert_allclose(
+            sg.gauges(q, name).det, np.linalg.det(lk.jacobian(q, name)), rtol=1e-9, atol=1e-13
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -251,12 +260,14 @@ def test_classify_defaults_are_the_documented_constants():
 
 
 def test_classify_on_known_singular_poses():
-    q = np.array([
-        HOME,
-        [0, -1.2, 1.5, -0.3, 0.0, 0],  # wrist (q5 = 0)
-        [0.3, -1.0, 0.0, -0.5, 1.2, 0],  # elbow (q3 = 0)
-        GENERIC,
-    ])
+    q = np.array(
+        [
+            HOME,
+            [0, -1.2, 1.5, -0.3, 0.0, 0],  # wrist (q5 = 0)
+            [0.3, -1.0, 0.0, -0.5, 1.2, 0],  # elbow (q3 = 0)
+            GENERIC,
+        ]
+    )
     c = sg.classify(q)
     assert c.singular.tolist() == [False, True, True, False]
     assert c.wrist.tolist() == [False, True, False, False]
@@ -354,13 +365,14 @@ def test_crossings_validation():
 
 
 def test_vector_parallel_reproduces_the_originals_verified_table():
-    # inventory §14 "Verified by running" (the original Singularity() on these configurations)
+    # the 2020 Singularity() run on these configurations
     turned = GENERIC.copy()
     turned[0] = np.pi / 2
     zero1 = GENERIC.copy()
     zero1[0] = 0.0
-    q = np.array([HOME, [0, -1.2, 1.5, -0.3, 0, 0], [0.3, -1.0, 0, -0.5, 1.2, 0], GENERIC, zero1,
-                  turned])
+    q = np.array(
+        [HOME, [0, -1.2, 1.5, -0.3, 0, 0], [0.3, -1.0, 0, -0.5, 1.2, 0], GENERIC, zero1, turned]
+    )
     vp = sg.vector_parallel(q)
     assert vp.label.tolist() == ["none", "wrist", "elbow", "none", "none", "shoulder"]
 
@@ -531,8 +543,9 @@ def test_map_with_the_tool_down_matches_the_cylinder_geometry():
     assert not mm.reachable[r < D4 - 1e-9].any()
     inner = (r > D4 + 1e-3) & (r < 0.6)  # well inside the reach
     assert mm.reachable[inner].all()
-    np.testing.assert_allclose(mm.measure("shoulder")[inner], np.sqrt(r[inner] ** 2 - D4 ** 2),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        mm.measure("shoulder")[inner], np.sqrt(r[inner] ** 2 - D4**2), atol=1e-12
+    )
     np.testing.assert_allclose(mm.measure("wrist")[inner], 1.0, atol=1e-12)
     assert mm.q.shape == (57, 57, 6) and mm.slots.shape == (57, 57)
     assert np.isnan(mm.measure("det")[~mm.reachable]).all()
@@ -574,8 +587,9 @@ def test_map_best_slot_is_the_largest_det_among_valid_solutions():
     dets = np.where(res.valid, np.abs(np.linalg.det(lk.jacobian(np.nan_to_num(res.q)))), -1.0)
     expect = dets.max(-1)
     assert np.array_equal(best.reachable, res.valid.any(-1))
-    np.testing.assert_allclose(best.measure("det")[best.reachable], expect[best.reachable],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        best.measure("det")[best.reachable], expect[best.reachable], atol=1e-12
+    )
     picked = best.slots[best.reachable]
     assert np.all(res.valid.reshape(-1, 8)[best.reachable.ravel(), picked])
     # every fixed slot is at most as good as the best one
@@ -628,9 +642,20 @@ def test_map_inputs_are_not_modified_and_validation():
         sg.manipulability_map(xs, xs, np.nan, R)
     with pytest.raises(ValueError, match="R: expected a rotation matrix"):
         sg.manipulability_map(xs, xs, 0.3, 2 * np.eye(3))
-    with pytest.raises(ValueError, match=r"R: expected one rotation of shape \(3, 3\)"):
+    with pytest.raises(ValueError, match=r"R: expected shape \(3, 3\), got \(2, 3, 3\)"):
         sg.manipulability_map(xs, xs, 0.3, np.stack([R, R]))
     with pytest.raises(ValueError, match="slot: expected an IK slot 0..7 or None"):
         sg.manipulability_map(xs, xs, 0.3, R, slot=8)
     with pytest.raises(ValueError, match="tol_wrist: expected a finite value > 0"):
         sg.manipulability_map(xs, xs, 0.3, R, tol_wrist=0)
+
+
+def test_singular_tolerances_defaults_and_validation():
+    assert sg.singular_tolerances() == (sg.TOL_ELBOW, sg.TOL_WRIST, sg.TOL_SHOULDER_M)
+    assert sg.singular_tolerances(np.array([0.05, 0.2, 0.01])) == (0.05, 0.2, 0.01)
+    assert all(type(x) is float for x in sg.singular_tolerances([1, 1, 1]))
+    for bad in ([0.1, 0.1], [0.1, 0.0, 0.1], [0.1, np.nan, 0.1]):
+        with pytest.raises(ValueError, match=r"singular_tol: expected 3 positive numbers"):
+            sg.singular_tolerances(bad)
+    with pytest.raises(ValueError, match="tol: expected 3 positive"):
+        sg.singular_tolerances([1, 2], name="tol")

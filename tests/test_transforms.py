@@ -166,3 +166,40 @@ def test_rotvec_round_trip_property(v):
     R = tf.matrix_from_rotvec(v)
     np.testing.assert_allclose(tf.matrix_from_rotvec(tf.rotvec_from_matrix(R)), R, atol=1e-12)
     assert np.linalg.norm(tf.rotvec_from_matrix(R)) <= np.pi + 1e-12
+
+
+def test_rotvec_without_the_check_is_the_same_number():
+    R = random_rotations(50, seed=3).reshape(5, 10, 3, 3)
+    np.testing.assert_array_equal(tf.rotvec_from_matrix(R, check=False), tf.rotvec_from_matrix(R))
+
+
+def test_wrap_angle_range_exactness_and_in_place():
+    x = np.array([np.pi, -np.pi, 3 * np.pi, -3 * np.pi, 2 * np.pi, 1e-20, -0.4, 7.0, -100.0])
+    w = tf.wrap_angle(x)
+    assert np.all((w > -np.pi) & (w <= np.pi))
+    np.testing.assert_allclose(np.cos(w), np.cos(x), atol=1e-13)
+    np.testing.assert_allclose(np.sin(w), np.sin(x), atol=1e-13)
+    assert w[0] == np.pi and w[1] == np.pi and w[5] == 1e-20 and w[6] == -0.4  # exact inside
+    y = x.copy()
+    assert tf.wrap_angle(y, out=y) is y
+    np.testing.assert_array_equal(y, w)
+    z = np.empty_like(x)
+    tf.wrap_angle(x, out=z)
+    np.testing.assert_array_equal(z, w)
+    with pytest.raises(TypeError, match="out: expected a float64 ndarray"):
+        tf.wrap_angle(x, out=[0.0] * 9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-1e4, 1e4))
+def test_wrap_angle_property(a):
+    w = float(tf.wrap_angle(a))
+    assert -np.pi < w <= np.pi
+    assert abs(np.remainder(w - a + np.pi, 2 * np.pi) - np.pi) < 1e-9
+
+
+def test_wrap_angle_is_the_one_labkit_exports():
+    import labkit as lk
+    from labkit import kinematics
+
+    assert lk.wrap_angle is tf.wrap_angle and kinematics.wrap_angle is tf.wrap_angle

@@ -19,14 +19,32 @@ from labkit.robots import UR5E
 from labkit.transforms import matrix_from_rotvec, pose6_from_transform, rotation_angle
 
 Q_WORK = np.array([0.0, -1.2, 1.1, -0.9, 1.4, 0.0])  # generic, far from singularities
-# 2020 example1.script (original-code-inventory.md §13): first and last movej of
+# 2020 example1.script: first and last movej of
 # Accuracy_Testing/example1.script, and the last one of Final_Testing_Path/example1.script.
-EX1_FIRST = [-0.10515067172589454, -1.5877695783553172, 1.5875159190896593,
-             0.00025365926565790176, 1.2481197552404897, 3.141592653589793]
-EX1_LAST = [-0.10763597929302815, -0.8300159706643573, 1.9624364694927114,
-            -1.158006205101318, 1.2540288521829774, 3.446590729138805]
-FINAL_LAST = [-0.3592032498591098, -0.4430615720564788, 2.069543959905189,
-              -1.8741510041827163, 1.011555317781686, 4.037775578206595]
+EX1_FIRST = [
+    -0.10515067172589454,
+    -1.5877695783553172,
+    1.5875159190896593,
+    0.00025365926565790176,
+    1.2481197552404897,
+    3.141592653589793,
+]
+EX1_LAST = [
+    -0.10763597929302815,
+    -0.8300159706643573,
+    1.9624364694927114,
+    -1.158006205101318,
+    1.2540288521829774,
+    3.446590729138805,
+]
+FINAL_LAST = [
+    -0.3592032498591098,
+    -0.4430615720564788,
+    2.069543959905189,
+    -1.8741510041827163,
+    1.011555317781686,
+    4.037775578206595,
+]
 
 
 def _vec(values):
@@ -34,11 +52,16 @@ def _vec(values):
 
 
 def _example1_text(extra_end: bool) -> str:
-    """A program in the shape the 2020 ActualMovement wrote (inventory §13)."""
-    lines = ["def movement():", "  while(True):",
-             f"    movej({_vec(EX1_FIRST)},a = 0.15,v = 0.15,r = 0.02)",
-             f"    movej({_vec(EX1_LAST)},a = 0.15,v = 0.15)",
-             "    halt", "    end", "  end"]
+    """A program in the shape the 2020 ActualMovement wrote (one ``end`` too many)."""
+    lines = [
+        "def movement():",
+        "  while(True):",
+        f"    movej({_vec(EX1_FIRST)},a = 0.15,v = 0.15,r = 0.02)",
+        f"    movej({_vec(EX1_LAST)},a = 0.15,v = 0.15)",
+        "    halt",
+        "    end",
+        "  end",
+    ]
     if extra_end:
         lines.append("end")
     return "\n".join(lines) + "\n"
@@ -55,7 +78,7 @@ def test_defaults_and_parameter_order_match_reference_csv(refdata):
         rows = {r["function"]: r for r in csv.DictReader(fh)}
     for fn in ("movej", "movel", "movep", "movec", "set_tcp", "set_target_payload"):
         sig = rows[fn]["signature_with_defaults"]
-        inner = sig[sig.index("(") + 1: sig.rindex(")")]
+        inner = sig[sig.index("(") + 1 : sig.rindex(")")]
         params = [p.strip() for p in inner.split(",")]
         names = tuple(p.split("=")[0] for p in params)
         assert names == ur._SIGNATURES[fn], fn
@@ -84,17 +107,20 @@ def test_secondary_port_matches_reference_csv(refdata):
 
 def _demo_program():
     p = pose6_from_transform(fk(Q_WORK))
-    return ur.Program("demo", [
-        ur.set_tcp([0, 0, 0.1, 0, 0, 0]),
-        ur.set_target_payload(1.0, [0, 0, 0.05]),
-        ur.movej(Q_WORK + 0.1, a=1.0, v=0.5, r=0.01),
-        ur.movel(p + [0.05, 0, 0, 0, 0, 0], v=0.1, t=2.0),
-        ur.movep(p, r=0.001),
-        ur.movec(p + [0.02, 0.02, 0, 0, 0, 0], p + [0, 0.04, 0, 0, 0, 0], mode=1),
-        ur.sleep(0.25),
-        ur.movej(p, pose=True),
-        ur.Halt(),
-    ])
+    return ur.Program(
+        "demo",
+        [
+            ur.set_tcp([0, 0, 0.1, 0, 0, 0]),
+            ur.set_target_payload(1.0, [0, 0, 0.05]),
+            ur.movej(Q_WORK + 0.1, a=1.0, v=0.5, r=0.01),
+            ur.movel(p + [0.05, 0, 0, 0, 0, 0], v=0.1, t=2.0),
+            ur.movep(p, r=0.001),
+            ur.movec(p + [0.02, 0.02, 0, 0, 0, 0], p + [0, 0.04, 0, 0, 0, 0], mode=1),
+            ur.sleep(0.25),
+            ur.movej(p, pose=True),
+            ur.Halt(),
+        ],
+    )
 
 
 def test_structure_one_def_one_end():
@@ -138,11 +164,13 @@ def test_golden_movej_program_like_example1():
     q = np.array([EX1_FIRST, EX1_LAST, FINAL_LAST])
     prog = ur.movej_program("movement", q, a=0.15, v=0.15, r=0.02)
     text = ur.script_from_program(prog)
-    expected = ("def movement():\n"
-                f"  movej([{', '.join(repr(v) for v in EX1_FIRST)}], a=0.15, v=0.15, r=0.02)\n"
-                f"  movej([{', '.join(repr(v) for v in EX1_LAST)}], a=0.15, v=0.15, r=0.02)\n"
-                f"  movej([{', '.join(repr(v) for v in FINAL_LAST)}], a=0.15, v=0.15)\n"
-                "end\n")
+    expected = (
+        "def movement():\n"
+        f"  movej([{', '.join(repr(v) for v in EX1_FIRST)}], a=0.15, v=0.15, r=0.02)\n"
+        f"  movej([{', '.join(repr(v) for v in EX1_LAST)}], a=0.15, v=0.15, r=0.02)\n"
+        f"  movej([{', '.join(repr(v) for v in FINAL_LAST)}], a=0.15, v=0.15)\n"
+        "end\n"
+    )
     assert text == expected
     assert ur.program_from_script(text) == prog
 
@@ -168,28 +196,57 @@ def _programs(draw):
     for _ in range(draw(st.integers(0, 6))):
         kind = draw(st.sampled_from(["movej", "movel", "movep", "movec", "tcp", "pay", "sleep"]))
         if kind == "movej":
-            stmts.append(ur.movej(draw(vec6), a=draw(pos), v=draw(pos), t=draw(nonneg),
-                                  r=draw(nonneg), pose=draw(st.booleans())))
+            stmts.append(
+                ur.movej(
+                    draw(vec6),
+                    a=draw(pos),
+                    v=draw(pos),
+                    t=draw(nonneg),
+                    r=draw(nonneg),
+                    pose=draw(st.booleans()),
+                )
+            )
         elif kind == "movel":
-            stmts.append(ur.movel(draw(vec6), a=draw(pos), v=draw(pos), t=draw(nonneg),
-                                  r=draw(nonneg), joints=draw(st.booleans())))
+            stmts.append(
+                ur.movel(
+                    draw(vec6),
+                    a=draw(pos),
+                    v=draw(pos),
+                    t=draw(nonneg),
+                    r=draw(nonneg),
+                    joints=draw(st.booleans()),
+                )
+            )
         elif kind == "movep":
             stmts.append(ur.movep(draw(vec6), a=draw(pos), v=draw(pos), r=draw(nonneg)))
         elif kind == "movec":
-            stmts.append(ur.movec(draw(vec6), draw(vec6), a=draw(pos), v=draw(pos),
-                                  r=draw(nonneg), mode=draw(st.sampled_from([0, 1])),
-                                  joints=draw(st.booleans())))
+            stmts.append(
+                ur.movec(
+                    draw(vec6),
+                    draw(vec6),
+                    a=draw(pos),
+                    v=draw(pos),
+                    r=draw(nonneg),
+                    mode=draw(st.sampled_from([0, 1])),
+                    joints=draw(st.booleans()),
+                )
+            )
         elif kind == "tcp":
             stmts.append(ur.set_tcp(draw(vec6)))
         elif kind == "pay":
             inertia = draw(st.one_of(st.none(), vec6))
-            stmts.append(ur.set_target_payload(draw(st.floats(0, 5)),
-                                               draw(st.lists(fin, min_size=3, max_size=3)),
-                                               inertia))
+            stmts.append(
+                ur.set_target_payload(
+                    draw(st.floats(0, 5)), draw(st.lists(fin, min_size=3, max_size=3)), inertia
+                )
+            )
         else:
             stmts.append(ur.sleep(draw(nonneg)))
-    name = draw(st.from_regex(r"[a-z_][a-z0-9_]{0,12}", fullmatch=True).filter(
-        lambda s: s not in ur._RESERVED))
+    name = draw(
+        st.from_regex(r"[a-z_][a-z0-9_]{0,12}", fullmatch=True).filter(
+            lambda s: s not in ur._RESERVED
+        )
+    )
     return ur.Program(name, stmts)
 
 
@@ -260,24 +317,27 @@ def test_positional_keyword_and_spacing_forms_agree():
     assert c.via_is_pose and not c.target_is_pose and c.mode == 1 and c.v == 0.1
 
 
-@pytest.mark.parametrize("text, match", [
-    ("x = 1", "unsupported statement"),
-    ("movej(q)", "variables and expressions are not read"),
-    ("movej([1,2,3,4,5,6]+[0])", "unexpected"),
-    ("movej([1,2,3,4,5,6*2])", "unexpected character"),
-    ("movej(__import__('os').system('true'))", "unexpected character|not read"),
-    ("textmsg(1)", "unsupported function 'textmsg'"),
-    ("set_payload(1, [0,0,0])", "deprecated"),
-    ("movej([1,2,3])", "must have 6 numbers"),
-    ("movej([1,2,3,4,5,6], b=1)", "no parameter 'b'"),
-    ("movej([1,2,3,4,5,6], a=1, a=2)", "given twice"),
-    ("movej([1,2,3,4,5,6], a=-1)", "a: expected a value > 0"),
-    ("movep([1,2,3,4,5,6], t=1)", "no parameter 't'"),
-    ("while x > 0:\n movej([0,0,0,0,0,0])\nend", "unsupported block"),
-    ("while True:\n  movej([0,0,0,0,0,0])\nend", "repeats forever"),
-    ("def a():\n  movej([0,0,0,0,0,0])\nend\nmovej([0,0,0,0,0,0])", "after the end of def"),
-    ("set_tcp([0,0,0,0,0,0])", "p\\[...\\] pose"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("x = 1", "unsupported statement"),
+        ("movej(q)", "variables and expressions are not read"),
+        ("movej([1,2,3,4,5,6]+[0])", "unexpected"),
+        ("movej([1,2,3,4,5,6*2])", "unexpected character"),
+        ("movej(__import__('os').system('true'))", "unexpected character|not read"),
+        ("textmsg(1)", "unsupported function 'textmsg'"),
+        ("set_payload(1, [0,0,0])", "deprecated"),
+        ("movej([1,2,3])", "must have 6 numbers"),
+        ("movej([1,2,3,4,5,6], b=1)", "no parameter 'b'"),
+        ("movej([1,2,3,4,5,6], a=1, a=2)", "given twice"),
+        ("movej([1,2,3,4,5,6], a=-1)", "a: expected a value > 0"),
+        ("movep([1,2,3,4,5,6], t=1)", "no parameter 't'"),
+        ("while x > 0:\n movej([0,0,0,0,0,0])\nend", "unsupported block"),
+        ("while True:\n  movej([0,0,0,0,0,0])\nend", "repeats forever"),
+        ("def a():\n  movej([0,0,0,0,0,0])\nend\nmovej([0,0,0,0,0,0])", "after the end of def"),
+        ("set_tcp([0,0,0,0,0,0])", "p\\[...\\] pose"),
+    ],
+)
 def test_parser_errors_name_the_line(text, match):
     with pytest.raises(ur.ScriptSyntaxError, match=match) as exc:
         ur.program_from_script(text)
@@ -292,7 +352,13 @@ def test_parser_never_evaluates(tmp_path, monkeypatch):
         ur.program_from_script(f"movej(open('{marker}', 'w'))")
     assert not marker.exists()
     assert ur.program_from_script("movej([1e-3, .5, -2., 3E+0, +1, 0])").moves[0].target == (
-        0.001, 0.5, -2.0, 3.0, 1.0, 0.0)
+        0.001,
+        0.5,
+        -2.0,
+        3.0,
+        1.0,
+        0.0,
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -395,7 +461,8 @@ def test_joint_limit_and_speed_problems():
     over = Q_WORK.copy()
     over[5] = 6.5
     assert _checks(ur.dry_run(ur.Program("prog", [ur.movej(over)]), Q_WORK)) == [
-        (0, "movej", "joint_limits")]
+        (0, "movej", "joint_limits")
+    ]
     fast = ur.Program("prog", [ur.movej(Q_WORK + [1.0, 0, 0, 0, 0, 0], t=0.1)])
     run = ur.dry_run(fast, Q_WORK)
     assert _checks(run) == [(0, "movej", "speed")]
@@ -406,16 +473,19 @@ def test_joint_limit_and_speed_problems():
 
 def test_blend_radii_must_fit_their_segments():
     p = pose6_from_transform(fk(Q_WORK))
-    good = ur.Program("prog", [ur.movel(p + [0.1, 0, 0, 0, 0, 0], r=0.02),
-                            ur.movel(p + [0.1, 0.1, 0, 0, 0, 0])])
+    good = ur.Program(
+        "prog", [ur.movel(p + [0.1, 0, 0, 0, 0, 0], r=0.02), ur.movel(p + [0.1, 0.1, 0, 0, 0, 0])]
+    )
     assert ur.dry_run(good, Q_WORK).ok
-    big = ur.Program("prog", [ur.movel(p + [0.1, 0, 0, 0, 0, 0], r=0.06),
-                           ur.movel(p + [0.1, 0.1, 0, 0, 0, 0])])
+    big = ur.Program(
+        "prog", [ur.movel(p + [0.1, 0, 0, 0, 0, 0], r=0.06), ur.movel(p + [0.1, 0.1, 0, 0, 0, 0])]
+    )
     run = ur.dry_run(big, Q_WORK)
     assert _checks(run) == [(0, "movel", "blend")]
     assert "0.1000 m" in run.problems[0].reason
-    nxt = ur.Program("prog", [ur.movel(p + [0.1, 0, 0, 0, 0, 0], r=0.03),
-                           ur.movel(p + [0.1, 0.04, 0, 0, 0, 0])])
+    nxt = ur.Program(
+        "prog", [ur.movel(p + [0.1, 0, 0, 0, 0, 0], r=0.03), ur.movel(p + [0.1, 0.04, 0, 0, 0, 0])]
+    )
     assert "next move" in ur.dry_run(nxt, Q_WORK).problems[0].reason
     last = ur.Program("prog", [ur.movel(p + [0.1, 0, 0, 0, 0, 0], r=0.01)])
     assert "no move follows" in ur.dry_run(last, Q_WORK).problems[0].reason
@@ -437,10 +507,14 @@ def test_cartesian_move_through_the_wrist_singularity_is_flagged():
 
 
 def test_payload_and_halt_problems():
-    prog = ur.Program("prog", [ur.set_target_payload(UR5E.payload_max + 1, [0, 0, 0.1]), ur.Halt(),
-                            ur.movej(Q_WORK)])
-    assert _checks(ur.dry_run(prog, Q_WORK)) == [(0, "set_target_payload", "payload"),
-                                                 (2, "movej", "halt")]
+    prog = ur.Program(
+        "prog",
+        [ur.set_target_payload(UR5E.payload_max + 1, [0, 0, 0.1]), ur.Halt(), ur.movej(Q_WORK)],
+    )
+    assert _checks(ur.dry_run(prog, Q_WORK)) == [
+        (0, "set_target_payload", "payload"),
+        (2, "movej", "halt"),
+    ]
 
 
 def test_validated_script_returns_text_of_a_good_program():
@@ -453,8 +527,9 @@ def test_validated_script_returns_text_of_a_good_program():
 
 
 def test_dry_run_accepts_text_and_labels_samples():
-    text = ur.script_from_program(ur.Program("x", [ur.movej(Q_WORK + 0.1), ur.sleep(0.3),
-                                                   ur.movej(Q_WORK)]))
+    text = ur.script_from_program(
+        ur.Program("x", [ur.movej(Q_WORK + 0.1), ur.sleep(0.3), ur.movej(Q_WORK)])
+    )
     run = ur.dry_run(text, Q_WORK, dt=0.01)
     st_ = run.statement
     assert st_[0] == -1 and set(np.unique(st_)) == {-1, 0, 1, 2}
@@ -516,7 +591,7 @@ def test_send_text_gets_a_final_newline_and_needs_a_host():
     with pytest.raises(ValueError, match="port"):
         ur.send("halt", "127.0.0.1", 70000)
     with pytest.raises(ValueError, match="ASCII"):
-        ur.send("textmsg(\"é\")", "127.0.0.1", 30002)
+        ur.send('textmsg("é")', "127.0.0.1", 30002)
 
 
 def test_send_to_a_closed_port_raises_oserror():
@@ -536,7 +611,6 @@ def test_ik_of_the_example_vectors_is_consistent():
 # --------------------------------------------------------------------------------------------
 # dry run: clearance against obstacles and self-collision
 # --------------------------------------------------------------------------------------------
-
 
 
 def test_a_move_through_a_needle_is_rejected_with_its_name():

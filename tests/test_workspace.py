@@ -1,6 +1,6 @@
 """Tests of labkit.workspace: orientation sets, grids, dspace, and the 2020 result as a regression.
 
-Oracles: the 2020 code's counts as measured by running it (inventory §16: 400 rotations, 128
+Oracles: the 2020 code's counts as measured by running it (400 rotations, 128
 distinct, 117 distinct tool z axes, 18 x axes; 98 "dspace" and 238 "reachable" points with the
 tool, 241 and 386 without; the grid spacings), labkit.kinematics.ik slot by slot, forward
 kinematics round trips, Haar-measure moments and ball volumes of SO(3), lattice-point counts
@@ -19,10 +19,11 @@ import pytest
 
 import labkit as lk
 from labkit import workspace as ws
+from labkit.scenarios import Q_HOME_2020
 from labkit.transforms import matrix_from_rotvec, rot_x, rot_y, rotation_angle
 
 UR5E = lk.UR5E
-HOME = np.array([0, -np.pi / 2, np.pi / 2, 0, np.pi / 2, np.pi])
+HOME = Q_HOME_2020
 COUNT_COLUMNS = ["n_ok", "n_ik", "n_all8", "n_no_q1", "n_solutions"]
 
 
@@ -41,7 +42,8 @@ def _poses(P, R):
 
 
 def test_reference_orientation_is_the_home_flange():
-    np.testing.assert_allclose(lk.fk(HOME)[:3, :3], ws.ORIGINAL_R_REF, atol=1e-15)
+    # the exact zeros come out of fk as sums of cos(π/2) = 6e-17 terms: round-off level
+    np.testing.assert_allclose(lk.fk(HOME)[:3, :3], ws.ORIGINAL_R_REF, atol=1e-12)
 
 
 def test_report_orientations_counts_match_the_original():
@@ -153,8 +155,9 @@ def test_cone_orientations_stay_within_the_cone():
     # spins: the six rotations of one direction share the tool axis and differ by 60° about it
     block = R[6:12]
     np.testing.assert_allclose(block[:, :, 2], np.broadcast_to(block[0, :, 2], (6, 3)), atol=1e-12)
-    np.testing.assert_allclose(rotation_angle(block[0], block[1:4]), np.deg2rad([60, 120, 180]),
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        rotation_angle(block[0], block[1:4]), np.deg2rad([60, 120, 180]), atol=1e-9
+    )
     # directions on the cap have equal-area spacing: cos(tilt) linear in the index
     cos_t = np.cos(tilt[::6])
     np.testing.assert_allclose(np.diff(cos_t), np.diff(cos_t)[0], atol=1e-12)
@@ -207,7 +210,7 @@ def test_box_grid_validation():
         ws.box_grid([0, 0, 0], [1, 1, 1], n=0)
     with pytest.raises(ValueError, match="step: expected values > 0"):
         ws.box_grid([0, 0, 0], [1, 1, 1], step=[0.1, 0, 0.1])
-    with pytest.raises(ValueError, match=r"lo: expected shape \(\.\.\., 3\)"):
+    with pytest.raises(ValueError, match=r"lo: expected shape \(3,\), got \(2,\)"):
         ws.box_grid([0, 0], [1, 1, 1], n=2)
 
 
@@ -225,15 +228,25 @@ def test_sphere_grid_counts_lattice_points():
 
 
 def test_cuboid_from_the_originals_extreme_points():
-    # the 2020 hand-recorded extreme TCP positions (inventory §16, mm)
-    p = np.array([[-491.547, -133.300, 779.431], [-691.800, 333.300, -10.715],
-                  [-359.231, -382.141, 68.715], [-359.231, 333.300, 779.431]]) / 1000
+    # the 2020 hand-recorded extreme TCP positions (mm)
+    p = (
+        np.array(
+            [
+                [-491.547, -133.300, 779.431],
+                [-691.800, 333.300, -10.715],
+                [-359.231, -382.141, 68.715],
+                [-359.231, 333.300, 779.431],
+            ]
+        )
+        / 1000
+    )
     lo, hi = ws.cuboid_from_points(p)
     np.testing.assert_allclose(lo, [-0.6918, -0.382141, -0.010715])
     np.testing.assert_allclose(hi, [-0.359231, 0.3333, 0.779431])
     lo2, hi2 = ws.cuboid_from_points(p, margin=0.01)
     np.testing.assert_allclose(hi2 - lo2, hi - lo + 0.02)
-    # the original's hand-edited bounds relate to these points as the inventory describes
+    # the 2020 hand-edited bounds: x 160 mm beyond the lowest x, z from the lowest point to
+    # 298.5 mm above the highest
     assert ws.ORIGINAL_BOUNDS[0, 0] == pytest.approx(lo[0] - 0.160, abs=1e-6)
     assert ws.ORIGINAL_BOUNDS[0, 2] == pytest.approx(lo[2], abs=1e-6)
     assert ws.ORIGINAL_BOUNDS[1, 2] == pytest.approx(hi[2] + 0.2985, abs=2e-5)
@@ -259,6 +272,7 @@ def test_original_grid_spacings():
 def _kernel_slots(T):
     R = T[..., :3, :3]
     w = T[..., :3, 3] - UR5E.d[5] * R[..., :, 2]
+
     def comps(v):
         return tuple(np.moveaxis(v, -1, 0))
 
@@ -332,8 +346,10 @@ def test_dspace_covers_every_pose_that_forward_kinematics_reaches(rng):
     df = ws.dspace(T[:, :3, 3], T[:, :3, :3][:1], tcp=ws.ORIGINAL_TCP)  # sanity: shapes
     assert len(df) == 300
     # each pose alone: its own position with its own orientation is covered
-    cov = [ws.dspace(T[i, :3, 3], T[i, :3, :3], tcp=ws.ORIGINAL_TCP).coverage.iloc[0]
-           for i in range(0, 300, 30)]
+    cov = [
+        ws.dspace(T[i, :3, 3], T[i, :3, :3], tcp=ws.ORIGINAL_TCP).coverage.iloc[0]
+        for i in range(0, 300, 30)
+    ]
     assert cov == [1.0] * 10
     # positions beyond the arm's reach (more than reach + tool from the shoulder) are never covered
     far = np.array([[2.0, 0, 0], [0, -1.5, 0.5], [0.3, 0.2, 1.4]])
@@ -551,8 +567,9 @@ def test_dspace_auto_solves_angles_only_for_poses_with_a_branch():
         auto = ws.dspace(P, R, model, **kw)
         blocks = ws.dspace(P, R, model, chunk=64, **kw)  # 16-pose blocks: many, on threads
         for got in (auto, blocks):
-            np.testing.assert_array_equal(got[COUNT_COLUMNS].to_numpy(),
-                                          ref[COUNT_COLUMNS].to_numpy())
+            np.testing.assert_array_equal(
+                got[COUNT_COLUMNS].to_numpy(), ref[COUNT_COLUMNS].to_numpy()
+            )
         assert (ref.n_ik == 0).any() and (ref.n_ok < ref.n_ik).any()
 
 
@@ -685,8 +702,9 @@ def test_original_dspace_with_labkits_batched_ik():
     assert (r.n_dspace, r.n_reachable) == (98, 238)
     assert r.table.attrs["solver"] == "ik"
     fast = ws.original_dspace()
-    np.testing.assert_array_equal(r.table[COUNT_COLUMNS].to_numpy(),
-                                  fast.table[COUNT_COLUMNS].to_numpy())
+    np.testing.assert_array_equal(
+        r.table[COUNT_COLUMNS].to_numpy(), fast.table[COUNT_COLUMNS].to_numpy()
+    )
 
 
 def test_original_dspace_without_the_tool_gives_241_and_386():
@@ -713,8 +731,9 @@ def test_why_the_originals_reachable_points_are_not_the_reachable_workspace():
     # the original's dspace is a subset of the true dexterous set (one solution per orientation)
     assert np.all(t.dexterous.to_numpy()[r.dspace])
     # de-duplicating the 400 rotations cannot change an all-or-nothing count
-    uniq = ws.dspace(ws.original_grid(), ws.report_orientations(), tcp=ws.ORIGINAL_TCP,
-                     joint_limits=False)
+    uniq = ws.dspace(
+        ws.original_grid(), ws.report_orientations(), tcp=ws.ORIGINAL_TCP, joint_limits=False
+    )
     assert int((uniq.n_all8 == 128).sum()) == 98
     np.testing.assert_array_equal(uniq.dexterous, t.dexterous)
 

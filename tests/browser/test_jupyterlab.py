@@ -80,10 +80,13 @@ def _source(path: Path) -> str:
 def _expects(source: str) -> dict:
     figure_calls = re.findall(r"lk\.plots\.\w*figure\(", source)
     widget_calls = re.findall(r"lk\.widgets\.(joint_sliders|\w+_app)\(", source)
-    return {"plots": bool(figure_calls or widget_calls), "widgets": bool(widget_calls),
-            "sliders": "lk.widgets.joint_sliders(" in source,
-            "animation": "lk.widgets.animation_app(" in source,
-            "plotly_animation": "lk.plots.animation_figure(" in source}
+    return {
+        "plots": bool(figure_calls or widget_calls),
+        "widgets": bool(widget_calls),
+        "sliders": "lk.widgets.joint_sliders(" in source,
+        "animation": "lk.widgets.animation_app(" in source,
+        "plotly_animation": "lk.plots.animation_figure(" in source,
+    }
 
 
 def _run_all(page) -> None:
@@ -101,14 +104,18 @@ def _run_all(page) -> None:
 
 def _open(page, lab_server, name: str) -> None:
     # every query below looks only at the notebook panel on show
-    page.add_init_script("window._panel = () => document.querySelector("
-                         "'.jp-NotebookPanel:not(.lm-mod-hidden)') || document;")
+    page.add_init_script(
+        "window._panel = () => document.querySelector("
+        "'.jp-NotebookPanel:not(.lm-mod-hidden)') || document;"
+    )
     page.goto(lab_server.lab_url(name))
     page.wait_for_selector(".jp-NotebookPanel .jp-Notebook .jp-Cell", timeout=90_000)
     # the kernel is connected when the status bar reads "<kernel name> | Idle"
     page.wait_for_function(
         "() => /\\|\\s*Idle/.test((document.querySelector('#jp-main-statusbar')"
-        " || document.body).textContent)", timeout=90_000)
+        " || document.body).textContent)",
+        timeout=90_000,
+    )
     page.wait_for_timeout(1000)
 
 
@@ -128,11 +135,15 @@ def _drag_slider(page, app_selector: str, index: int = 0, dx: int = 80) -> None:
 def _screenshot_notebook(page, path: Path) -> None:
     """The whole notebook in one picture: the viewport is made as tall as the notebook."""
     size = page.viewport_size
-    height = page.evaluate("() => { const p = _panel().querySelector('.jp-WindowedPanel-outer')"
-                           " || _panel().querySelector('.jp-Notebook'); return p.scrollHeight; }")
+    height = page.evaluate(
+        "() => { const p = _panel().querySelector('.jp-WindowedPanel-outer')"
+        " || _panel().querySelector('.jp-Notebook'); return p.scrollHeight; }"
+    )
     page.set_viewport_size({"width": size["width"], "height": min(int(height) + 200, 16000)})
-    page.evaluate("() => _panel().querySelectorAll('.jp-WindowedPanel-outer, .jp-Notebook')"
-                  ".forEach(e => { e.scrollTop = 0; })")
+    page.evaluate(
+        "() => _panel().querySelectorAll('.jp-WindowedPanel-outer, .jp-Notebook')"
+        ".forEach(e => { e.scrollTop = 0; })"
+    )
     page.wait_for_timeout(1500)  # let plotly redraw at the new size
     page.screenshot(path=str(path))
     page.set_viewport_size(size)
@@ -157,8 +168,11 @@ def _check_joint_sliders(page, name: str, shot: Path) -> None:
     assert before, f"{name}: the slider app's figure has no robot/joints trace"
     pose_before = page.evaluate(_SLIDER_STATE, app)["pose"]
     _drag_slider(page, app, index=0, dx=25)
-    page.wait_for_function(f"(b) => JSON.stringify(({_TRACE_X})(['{app}', 'robot/joints']))"
-                           " !== JSON.stringify(b)", arg=before, timeout=30_000)
+    page.wait_for_function(
+        f"(b) => JSON.stringify(({_TRACE_X})(['{app}', 'robot/joints'])) !== JSON.stringify(b)",
+        arg=before,
+        timeout=30_000,
+    )
     # settled: the highlighted IK row shows the slider's q1 (wrapped to (-180, 180])
     page.wait_for_function(
         f"""() => {{ const s = ({_SLIDER_STATE})('{app}');
@@ -166,7 +180,8 @@ def _check_joint_sliders(page, name: str, shot: Path) -> None:
             const v = parseFloat(s.slider.replace('\u2212', '-'));
             const w = ((v + 180) % 360 + 360) % 360 - 180;
             return Math.abs((w <= -180 ? w + 360 : w) - parseFloat(s.q1_table)) < 0.11; }}""",
-        timeout=30_000)
+        timeout=30_000,
+    )
     state = page.evaluate(_SLIDER_STATE, app)
     assert state["pose"] != pose_before, f"{name}: the pendant readout did not follow the slider"
     page.mouse.move(0, 0)
@@ -179,8 +194,11 @@ def _check_animation(page, name: str) -> None:
     before = page.evaluate(_TRACE_X, [app, "robot/joints"])
     assert before, f"{name}: the animation app's figure has no robot/joints trace"
     page.locator(f"{app} .widget-play button").first.click()
-    page.wait_for_function(f"(b) => JSON.stringify(({_TRACE_X})(['{app}', 'robot/joints']))"
-                           " !== JSON.stringify(b)", arg=before, timeout=30_000)
+    page.wait_for_function(
+        f"(b) => JSON.stringify(({_TRACE_X})(['{app}', 'robot/joints'])) !== JSON.stringify(b)",
+        arg=before,
+        timeout=30_000,
+    )
 
 
 _ANIMATED_JOINTS = """() => {
@@ -197,12 +215,16 @@ def _check_plotly_animation(page, name: str) -> None:
     """Press ▶ Play of the plotly animation (lk.plots.animation_figure): the robot must move."""
     before = page.evaluate(_ANIMATED_JOINTS)
     assert before, f"{name}: no plotly animation with frames and a robot/joints trace"
-    button = page.locator(".jp-NotebookPanel:not(.lm-mod-hidden) .updatemenu-button",
-                          has_text="Play").first
+    button = page.locator(
+        ".jp-NotebookPanel:not(.lm-mod-hidden) .updatemenu-button", has_text="Play"
+    ).first
     button.scroll_into_view_if_needed()
     button.click()
-    page.wait_for_function(f"(b) => JSON.stringify(({_ANIMATED_JOINTS})()) !== JSON.stringify(b)",
-                           arg=before, timeout=30_000)
+    page.wait_for_function(
+        f"(b) => JSON.stringify(({_ANIMATED_JOINTS})()) !== JSON.stringify(b)",
+        arg=before,
+        timeout=30_000,
+    )
 
 
 @pytest.mark.parametrize("notebook", _notebooks(), ids=lambda p: p.stem)
@@ -217,8 +239,9 @@ def test_notebook_runs_and_renders(notebook: Path, lab_server, browser_context, 
         try:
             page.wait_for_function(_ALL_RUN, timeout=RUN_TIMEOUT_MS)
         except Exception as exc:  # a clear message instead of a bare timeout
-            raise AssertionError(f"{notebook.name}: Run All did not finish: "
-                                 f"{page.evaluate(_CELL_STATE)}") from exc
+            raise AssertionError(
+                f"{notebook.name}: Run All did not finish: {page.evaluate(_CELL_STATE)}"
+            ) from exc
         page.wait_for_timeout(1500)  # let the last figures and widgets draw
 
         errors = page.evaluate(_ERRORS)
@@ -227,12 +250,16 @@ def test_notebook_runs_and_renders(notebook: Path, lab_server, browser_context, 
         if expects["plots"]:
             page.wait_for_function(
                 "() => _panel().querySelectorAll('.jp-Notebook .js-plotly-plot canvas,"
-                " .jp-Notebook .js-plotly-plot svg.main-svg').length > 0", timeout=60_000)
+                " .jp-Notebook .js-plotly-plot svg.main-svg').length > 0",
+                timeout=60_000,
+            )
         try:  # every figure drawn with its data (widgets draw a moment after the cell ends)
             page.wait_for_function(
                 "() => Array.from(_panel().querySelectorAll('.jp-Notebook .js-plotly-plot'))"
                 ".every(gd => (gd.data || []).length > 0"
-                " && gd.querySelector('canvas, svg.main-svg'))", timeout=60_000)
+                " && gd.querySelector('canvas, svg.main-svg'))",
+                timeout=60_000,
+            )
         except Exception:  # noqa: BLE001 - the assertions below say which figure is wrong
             pass
         plots = page.evaluate(_PLOTS)
@@ -246,8 +273,11 @@ def test_notebook_runs_and_renders(notebook: Path, lab_server, browser_context, 
         n_widgets = page.evaluate(_COUNT, WIDGET_OUT)
         if expects["widgets"]:
             assert n_widgets > 0, f"{notebook.name}: no widget output was rendered"
-            page.wait_for_function(f"() => _panel().querySelectorAll('{WIDGET_OUT} .js-plotly-plot"
-                                   " canvas').length > 0", timeout=60_000)
+            page.wait_for_function(
+                f"() => _panel().querySelectorAll('{WIDGET_OUT} .js-plotly-plot"
+                " canvas').length > 0",
+                timeout=60_000,
+            )
 
         page.mouse.move(0, 0)  # no hover labels in the pictures
         _screenshot_notebook(page, screenshot_dir / f"{notebook.stem}.png")
@@ -260,8 +290,9 @@ def test_notebook_runs_and_renders(notebook: Path, lab_server, browser_context, 
             out.screenshot(path=str(screenshot_dir / f"{notebook.stem}-output{k + 1}.png"))
 
         if expects["sliders"]:
-            _check_joint_sliders(page, notebook.name,
-                                 screenshot_dir / f"{notebook.stem}-slider-moved.png")
+            _check_joint_sliders(
+                page, notebook.name, screenshot_dir / f"{notebook.stem}-slider-moved.png"
+            )
         if expects["animation"]:
             _check_animation(page, notebook.name)
         if expects["plotly_animation"]:

@@ -1,6 +1,6 @@
 """Reference solutions of the chapter 4 exercises (TCP calibration), written without labkit.
 
-The self-checks in labkit.exercises must pass them (tests/test_exercises_calibration.py).
+The self-checks in labkit.exercises must pass them (tests/exercises/test_calibration.py).
 """
 
 from __future__ import annotations

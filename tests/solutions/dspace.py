@@ -1,6 +1,6 @@
 """Reference solutions of the chapter 7 exercises (dexterous workspace), written without labkit.
 
-The self-checks in labkit.exercises must pass them (tests/test_exercises_dspace.py).
+The self-checks in labkit.exercises must pass them (tests/exercises/test_workspace.py).
 """
 
 from __future__ import annotations

@@ -93,8 +93,10 @@ def problems(nb) -> list[str]:
                 data = o.get("data", {})
                 extra = set(data) - _TEXT_MIMES
                 if extra:
-                    found.append(f"{where} is checked but its output is not plain text "
-                                 f"({', '.join(sorted(extra))}); print numbers instead")
+                    found.append(
+                        f"{where} is checked but its output is not plain text "
+                        f"({', '.join(sorted(extra))}); print numbers instead"
+                    )
             if cell.execution_count is None:
                 found.append(f"{where} is checked but has no execution count (nbval skips it)")
         else:
@@ -112,8 +114,9 @@ def execute(nb, cwd: Path, *, timeout: int = 600, kernel_name: str = "python3"):
     from nbclient import NotebookClient
 
     run = copy.deepcopy(nb)
-    client = NotebookClient(run, timeout=timeout, kernel_name=kernel_name,
-                            resources={"metadata": {"path": str(cwd)}})
+    client = NotebookClient(
+        run, timeout=timeout, kernel_name=kernel_name, resources={"metadata": {"path": str(cwd)}}
+    )
     client.execute()
     return run
 
@@ -149,8 +152,11 @@ def _read(path: Path):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tests.tools.notebooks", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m tests.tools.notebooks",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("command", choices=("refresh", "strip", "check"))
     parser.add_argument("paths", nargs="+", type=Path)
     parser.add_argument("--timeout", type=int, default=600, help="seconds per cell (refresh)")

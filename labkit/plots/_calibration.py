@@ -1,0 +1,754 @@
+"""Calibration figures: uncertainty ellipsoids, a recorded TCP session, the calibration apps.
+
+:func:`covariance_ellipsoid` gives the confidence ellipsoid of a 3-D estimate;
+:func:`uncertainty_figure` shows estimates against the truth on one snapped scale
+(:func:`uncertainty_extent_mm`, :func:`uncertainty_range_mm`). :func:`tcp_calibration_figure`
+and :func:`payload_calibration_figure` are the empty figures of the calibration apps in
+:mod:`labkit.widgets`, which fill their tagged traces through
+:func:`~labkit.plots.update_traces`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+from scipy.special import gammaincinv
+
+from .._checks import as_float_array, check_joints, check_points, check_transforms
+from ..robots import UR5E, RobotModel, get_model
+from ..transforms import transform_from_pose6
+from ._robot import _label, add_robot, robot_figure
+from ._scene import (
+    _AXIS_COLORS,
+    _LIGHT_POSITION,
+    _LIGHTING,
+    COLORS,
+    _f32,
+    _meta,
+    _triad_trace,
+    _triads_colors,
+    add_path,
+    add_points,
+    ellipsoid_mesh,
+    join_polylines,
+    scene_figure,
+    trace_tag,
+    triads_polyline,
+    xyz_columns,
+)
+
+#: Half-widths [mm] an uncertainty view snaps to, so that its scale changes in readable steps.
+UNCERTAINTY_RANGES_MM = (
+    0.01,
+    0.02,
+    0.05,
+    0.1,
+    0.2,
+    0.5,
+    1.0,
+    2.0,
+    5.0,
+    10.0,
+    20.0,
+    50.0,
+    100.0,
+    200.0,
+    500.0,
+    1000.0,
+)
+
+
+def covariance_ellipsoid(cov, *, level: float = 0.95):
+    r"""Semi-axes and principal axes of the confidence ellipsoid of a 3-D Gaussian estimate.
+
+    The ellipsoid :math:`\{x : (x - \hat x)^T C^{-1} (x - \hat x) \le k^2\}`, with :math:`k^2`
+    the ``level`` quantile of the :math:`\chi^2` distribution with 3 degrees of freedom, holds the
+    true value with probability ``level`` when the estimate is Gaussian with covariance ``cov``
+    (k = 2.796 for 95 %).
+
+    Parameters
+    ----------
+    cov : array_like, shape (..., 3, 3)
+        Covariance matrix (symmetric, positive semi-definite) [unit²].
+    level : float, optional
+        Probability in (0, 1) (default 0.95).
+
+    Returns
+    -------
+    radii : ndarray, shape (..., 3)
+        Semi-axes [unit], smallest first.
+    R : ndarray, shape (..., 3, 3)
+        Their directions as columns (a right-handed rotation).
+
+    Examples
+    --------
+    >>> radii, R = covariance_ellipsoid(np.diag([1.0, 4.0, 9.0]))
+    >>> (radii / radii[0]).round(6), round(float(radii[0]), 4)
+    (array([1., 2., 3.]), 2.7955)
+    """
+    C = as_float_array(cov, "cov")
+    if C.ndim < 2 or C.shape[-2:] != (3, 3):
+        raise ValueError(f"cov: expected shape (..., 3, 3), got {C.shape}")
+    if not np.isfinite(C).all():
+        raise ValueError("cov: expected finite values, got NaN or infinity")
+    lv = float(as_float_array(level, "level"))
+    if not 0.0 < lv < 1.0:
+        raise ValueError(f"level: expected a probability in (0, 1), got {level!r}")
+    lam, vec = np.linalg.eigh(0.5 * (C + np.swapaxes(C, -1, -2)))
+    scale = np.abs(lam).max(axis=-1, keepdims=True)
+    if np.any(lam < -1e-9 * np.maximum(scale, 1e-300)):
+        raise ValueError(
+            f"cov: expected a positive semi-definite matrix, got eigenvalues "
+            f"{np.round(lam.reshape(-1, 3)[0], 12)}"
+        )
+    k = np.sqrt(2.0 * gammaincinv(1.5, lv))  # the chi2(3) quantile, as scipy.stats.chi2.ppf
+    flip = np.linalg.det(vec) < 0
+    vec[..., :, 2] = np.where(flip[..., None], -vec[..., :, 2], vec[..., :, 2])
+    return k * np.sqrt(np.clip(lam, 0.0, None)), vec
+
+
+def uncertainty_range_mm(extent_mm) -> float:
+    """The half-width [mm] from :data:`UNCERTAINTY_RANGES_MM` that shows ``extent_mm`` with margin.
+
+    Examples
+    --------
+    >>> uncertainty_range_mm(0.07), uncertainty_range_mm(3.0)
+    (0.1, 5.0)
+    """
+    e = float(as_float_array(extent_mm, "extent_mm"))
+    if not np.isfinite(e):
+        return UNCERTAINTY_RANGES_MM[-1]
+    for r in UNCERTAINTY_RANGES_MM:
+        if 1.1 * e <= r:
+            return r
+    return UNCERTAINTY_RANGES_MM[-1]
+
+
+def ellipsoid_trace_data(
+    center, cov, *, level: float = 0.95, scale: float = 1.0, n: int = 24
+) -> dict:
+    """Vertex coordinates of a confidence-ellipsoid mesh, for :func:`update_traces`.
+
+    The triangles of :func:`ellipsoid_mesh` do not depend on the ellipsoid, so a widget changes
+    only ``x, y, z``. Degenerate directions get a tiny non-zero semi-axis.
+
+    Parameters
+    ----------
+    center : array_like, shape (3,)
+        Centre [unit].
+    cov : array_like, shape (3, 3)
+        Covariance [unit²].
+    level : float, optional
+        See :func:`covariance_ellipsoid`.
+    scale : float, optional
+        Factor applied to centre and semi-axes (1e3 draws metres as millimetres).
+    n : int, optional
+        Facets around (latitude rings: n / 2).
+
+    Returns
+    -------
+    dict
+        ``{"x", "y", "z"}`` (float32) and ``"i", "j", "k"`` (the triangles).
+
+    Examples
+    --------
+    >>> d = ellipsoid_trace_data([0, 0, 0], np.eye(3) * 1e-8, scale=1e3)
+    >>> round(float(d["z"].max()), 3)
+    0.28
+    """
+    c = check_points(center, "center")
+    radii, R = covariance_ellipsoid(cov, level=level)
+    radii = np.maximum(radii * scale, 1e-9 * max(float(np.max(radii * scale)), 1e-12))
+    v, f = ellipsoid_mesh(c * scale, radii, R, n=n, n_lat=max(n // 2, 2))
+    return {
+        **xyz_columns(v),
+        "i": f[:, 0].astype(np.int32),
+        "j": f[:, 1].astype(np.int32),
+        "k": f[:, 2].astype(np.int32),
+    }
+
+
+def _fixed_axis(r: list, title: str) -> dict:
+    return dict(range=r, autorange=False, title=title, zeroline=False)
+
+
+def _mm_scene(half_mm: float, title: str) -> dict:
+    r = [-float(half_mm), float(half_mm)]
+    return dict(
+        xaxis=_fixed_axis(r, "x [mm]"),
+        yaxis=_fixed_axis(r, "y [mm]"),
+        zaxis=_fixed_axis(r, "z [mm]"),
+        aspectmode="cube",
+        camera=dict(eye=dict(x=1.5, y=-1.5, z=0.9)),
+        annotations=[],
+        uirevision=title,
+    )
+
+
+def _uncertainty_traces(
+    prefix: str, error_m, cov_m2, level: float, *, scene: str = "scene", showlegend: bool = True
+) -> list:
+    d = ellipsoid_trace_data(error_m, cov_m2, level=level, scale=1e3)
+    e = _f32(np.asarray(error_m, float) * 1e3)
+    return [
+        go.Mesh3d(
+            x=d["x"],
+            y=d["y"],
+            z=d["z"],
+            i=d["i"],
+            j=d["j"],
+            k=d["k"],
+            color="#1f77b4",
+            opacity=0.35,
+            name=f"{level:.0%} ellipsoid",
+            meta=_meta(f"{prefix}/ellipsoid"),
+            hoverinfo="name",
+            scene=scene,
+            showlegend=showlegend,
+            legendgroup="ellipsoid",
+            lighting=_LIGHTING,
+            lightposition=_LIGHT_POSITION,
+        ),
+        go.Scatter3d(
+            x=[0.0],
+            y=[0.0],
+            z=[0.0],
+            mode="markers",
+            name="ground truth",
+            marker=dict(size=3, color="black", symbol="diamond"),
+            scene=scene,
+            meta=_meta(f"{prefix}/truth"),
+            showlegend=showlegend,
+            legendgroup="truth",
+            hovertemplate="ground truth<extra></extra>",
+        ),
+        go.Scatter3d(
+            x=e[:1],
+            y=e[1:2],
+            z=e[2:],
+            mode="markers",
+            name="estimate",
+            marker=dict(size=3, color=COLORS["path"]),
+            scene=scene,
+            meta=_meta(f"{prefix}/estimate"),
+            showlegend=showlegend,
+            legendgroup="estimate",
+            hovertemplate="estimate − truth<br>x %{x:.4f} mm<br>y %{y:.4f} mm<br>"
+            "z %{z:.4f} mm<extra></extra>",
+        ),
+    ]
+
+
+def uncertainty_extent_mm(error_m, cov_m2, *, level: float = 0.95) -> float:
+    """How far from the ground truth an uncertainty view must reach to show estimate and ellipsoid.
+
+    The largest error component plus the largest semi-axis of the ``level`` ellipsoid, in mm:
+    pass it to :func:`uncertainty_range_mm` for the half-width of the view.
+
+    Parameters
+    ----------
+    error_m : array_like, shape (3,)
+        Estimate − truth [m].
+    cov_m2 : array_like, shape (3, 3)
+        Covariance of the estimate [m²].
+    level : float, optional
+        See :func:`covariance_ellipsoid`.
+
+    Returns
+    -------
+    float
+        [mm].
+
+    Examples
+    --------
+    >>> e = uncertainty_extent_mm([0.0, 2e-5, 0.0], np.eye(3) * 1e-10)
+    >>> round(e, 4), uncertainty_range_mm(e)
+    (0.048, 0.1)
+    """
+    e = check_points(error_m, "error_m")
+    if e.shape != (3,):
+        raise ValueError(f"error_m: expected shape (3,), got {e.shape}")
+    radii, _ = covariance_ellipsoid(cov_m2, level=level)
+    return 1e3 * (float(np.abs(e).max()) + float(radii.max()))
+
+
+def uncertainty_figure(
+    items, *, level: float = 0.95, title=None, height: int = 430, frame: str = "flange frame"
+) -> go.Figure:
+    """Side-by-side 3-D views of estimates and their confidence ellipsoids, on one scale.
+
+    Each view is centred on the ground truth (a black diamond at 0); the red dot is the estimate,
+    the blue body its ``level`` ellipsoid. All views share one range from
+    :data:`UNCERTAINTY_RANGES_MM`, so a poorer session shows a visibly larger body.
+
+    Parameters
+    ----------
+    items : sequence of (str, array_like (3,), array_like (3, 3))
+        ``(name, estimate - truth [m], covariance [m²])`` per view.
+    level : float, optional
+    title : str, optional
+    height : int, optional
+        [px].
+    frame : str, optional
+        Frame of the vectors, for the view titles.
+
+    Returns
+    -------
+    go.Figure
+        Traces tagged ``uncertainty<k>/ellipsoid``, ``/truth``, ``/estimate`` (k = 0, 1, ...).
+
+    Examples
+    --------
+    >>> fig = uncertainty_figure([("a", [0, 0, 1e-5], np.eye(3) * 1e-10),
+    ...                           ("b", [0, 0, 0], np.eye(3) * 1e-8)])
+    >>> fig.layout.scene2.xaxis.range
+    (-0.5, 0.5)
+    """
+    items = list(items)
+    if not items:
+        raise ValueError("items: expected at least one (name, error, cov), got none")
+    errs, covs = [], []
+    for k, item in enumerate(items):
+        if len(item) != 3:
+            raise ValueError(f"items[{k}]: expected (name, error, cov), got {len(item)} entries")
+        e = check_points(item[1], f"items[{k}] error")
+        if e.shape != (3,):
+            raise ValueError(f"items[{k}] error: expected shape (3,), got {e.shape}")
+        errs.append(e)
+        covs.append(as_float_array(item[2], f"items[{k}] cov"))
+    half = uncertainty_range_mm(
+        max(uncertainty_extent_mm(e, c, level=level) for e, c in zip(errs, covs, strict=True))
+    )
+    n = len(items)
+    fig = make_subplots(
+        rows=1,
+        cols=n,
+        specs=[[{"type": "scene"}] * n],
+        subplot_titles=[
+            f"{name}: estimate − truth [mm], {frame}<br><sub>{level:.0%} "
+            f"ellipsoid semi-axes "
+            + ", ".join(f"{1e3 * r:.3g}" for r in covariance_ellipsoid(c, level=level)[0][::-1])
+            + " mm</sub>"
+            for (name, _, _), c in zip(items, covs, strict=True)
+        ],
+        horizontal_spacing=0.02,
+    )
+    for k, (e, c) in enumerate(zip(errs, covs, strict=True)):
+        scene = "scene" if k == 0 else f"scene{k + 1}"
+        for tr in _uncertainty_traces(
+            f"uncertainty{k}", e, c, level, scene=scene, showlegend=k == 0
+        ):
+            fig.add_trace(tr)
+        fig.update_layout({scene: _mm_scene(half, f"u{k}")})
+    fig.update_layout(
+        template="plotly_white",
+        height=int(height),
+        title=dict(text=title, y=0.98, yanchor="top") if title else None,
+        margin=dict(l=0, r=0, t=110 if title else 70, b=0),
+        legend=dict(orientation="h", x=0.0, y=-0.02, yanchor="top"),
+    )
+    return fig
+
+
+def tcp_session_figure(
+    flange_poses,
+    tcp,
+    *,
+    q=None,
+    point=None,
+    model: RobotModel | str = UR5E,
+    title=None,
+    height: int = 560,
+) -> go.Figure:
+    """A four-point TCP session in 3-D: the arm at every pose, the tool tip on the fixed point.
+
+    Parameters
+    ----------
+    flange_poses : array_like, shape (N, 6) or (N, 4, 4)
+        Base-to-flange poses [m, rad].
+    tcp : array_like, shape (3,)
+        Flange-to-TCP offset used to draw the tool [m] (e.g. the estimate).
+    q : array_like, shape (N, 6), optional
+        Joint angles of the poses [rad]: the arm is drawn at the first, ghosts at the others.
+    point : array_like, shape (3,), optional
+        The touched point in the base frame [m].
+    model : RobotModel or str, optional
+    title : str, optional
+    height : int, optional
+
+    Returns
+    -------
+    go.Figure
+        Traces tagged ``session/tools``, ``session/flanges``, ``session/frames``,
+        ``session/point`` (and the robot's and ghosts' when ``q`` is given).
+
+    Examples
+    --------
+    >>> from labkit import datasets
+    >>> from labkit.plots import trace_by_tag
+    >>> s = datasets.simulate_tcp_session(rng=1)
+    >>> fig = tcp_session_figure(s.flange_poses, s.truth["tcp_m"], point=s.truth["point_m"])
+    >>> len(trace_by_tag(fig, "session/flanges").x)
+    4
+    """
+    m = get_model(model)
+    P = as_float_array(flange_poses, "flange_poses")
+    if P.ndim == 2 and P.shape[-1] == 6:
+        T = transform_from_pose6(P)
+    else:
+        T = check_transforms(P, "flange_poses")
+    if T.ndim != 3:
+        raise ValueError(f"flange_poses: expected shape (N, 6) or (N, 4, 4), got {P.shape}")
+    t = check_points(tcp, "tcp")
+    if t.shape != (3,):
+        raise ValueError(f"tcp: expected shape (3,), got {t.shape}")
+    n = T.shape[0]
+    tips = T[:, :3, 3] + T[:, :3, :3] @ t
+    p = tips.mean(axis=0) if point is None else check_points(point, "point")
+    if p.shape != (3,):
+        raise ValueError(f"point: expected shape (3,), got {p.shape}")
+    # a box around the tool (plotly clips the arm at its faces), seen from the robot's right
+    span = max(0.25, float(np.abs(T[:, :3, 3] - p).max()) + 0.08)
+    lo, hi = p - [span, span, 0.4 * span], p + [span, span, 1.6 * span]
+    if q is not None:
+        qa = check_joints(q, "q")
+        if qa.shape != (n, 6):
+            raise ValueError(f"q: expected shape ({n}, 6) (one per pose), got {qa.shape}")
+        fig = robot_figure(
+            qa[0],
+            m,
+            tcp=np.concatenate([t, np.zeros(3)]),
+            cart=False,
+            base_frame=False,
+            title=title,
+            lo=lo,
+            hi=hi,
+            height=height,
+            name=f"{_label(m)} at pose 0",
+        )
+        for i in range(1, n):  # one ghost per pose of the session (a handful)
+            add_robot(
+                fig,
+                qa[i],
+                m,
+                key=f"pose{i}",
+                ghost=True,
+                opacity=0.15,
+                name=f"poses 1-{n - 1}" if n > 2 else "pose 1",
+            )
+            fig.data[-1].showlegend = i == 1
+        for tr in fig.data:  # the arm's details stay out of the legend
+            if trace_tag(tr) in ("scene/pedestal", "robot/joints", "robot/tool", "robot/tcp_frame"):
+                tr.showlegend = False
+    else:
+        fig = scene_figure(lo=lo, hi=hi, title=title, height=height)
+    seg = np.stack([T[:, :3, 3], tips], 1)
+    add_path(fig, seg, name="tool at each pose", color=COLORS["tool"], width=7, tag="session/tools")
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(T[:, :3, 3]),
+            mode="markers+text",
+            name="flange",
+            text=[f"pose {i}" for i in range(n)],
+            textposition="top center",
+            marker=dict(size=3, color=COLORS["joints"]),
+            showlegend=False,
+            meta=_meta("session/flanges"),
+            hoverinfo="text",
+        )
+    )
+    fig.add_trace(
+        _triad_trace(
+            triads_polyline(T, scale=0.04),
+            name="flange frames (x red, y green, z blue)",
+            tag="session/frames",
+            width=4,
+        )
+    )
+    fig.data[-1].line.color = _triads_colors(n)
+    add_points(
+        fig,
+        p.reshape(1, 3),
+        name="touched point",
+        color=COLORS["path"],
+        size=6,
+        tag="session/point",
+    )
+    fig.update_layout(
+        scene_camera=dict(eye=dict(x=0.3, y=-1.8, z=0.45), up=dict(x=0, y=0, z=1)),
+        legend=dict(orientation="h", x=0.0, y=0.0, yanchor="top"),
+    )
+    return fig
+
+
+def _residual_bar(name: str, color: str, tag: str, xaxis: str = "x", yaxis: str = "y") -> go.Bar:
+    return go.Bar(
+        x=[],
+        y=[],
+        name=name,
+        marker_color=color,
+        meta=_meta(tag),
+        xaxis=xaxis,
+        yaxis=yaxis,
+        hovertemplate=f"{name} %{{y:.4f}}<extra>%{{x}}</extra>",
+    )
+
+
+def tcp_calibration_figure(*, height: int = 760, width: int = 980) -> go.Figure:
+    """The empty figure of the TCP calibration app (:func:`labkit.widgets.tcp_calibration_app`).
+
+    Left: the session in 3-D (tool from flange to tip at every pose, the flange frames, the
+    touched point); right: TCP estimate − truth with its 95 % ellipsoid [mm]; below: the residual
+    vector of every pose [mm].
+
+    Returns
+    -------
+    go.Figure
+        Traces tagged ``tcpcal/tools``, ``tcpcal/tools_off``, ``tcpcal/flanges``,
+        ``tcpcal/frames``, ``tcpcal/point``, ``tcpcal/ellipsoid``, ``tcpcal/truth``,
+        ``tcpcal/estimate``, ``tcpcal/res_x``, ``tcpcal/res_y``, ``tcpcal/res_z``.
+
+    Examples
+    --------
+    >>> from labkit.plots import trace_by_tag
+    >>> fig = tcp_calibration_figure()
+    >>> trace_by_tag(fig, "tcpcal/res_x").type
+    'bar'
+    """
+    fig = make_subplots(
+        rows=2,
+        cols=2,
+        row_heights=[0.64, 0.36],
+        vertical_spacing=0.1,
+        horizontal_spacing=0.03,
+        specs=[[{"type": "scene"}, {"type": "scene"}], [{"type": "xy", "colspan": 2}, None]],
+        subplot_titles=(
+            "the session: tool on the point at every pose",
+            "TCP estimate − truth [mm], flange frame",
+            "residual R_i t + p_i − p of every pose [mm]",
+        ),
+    )
+    empty = np.zeros((0, 3))
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(empty),
+            mode="lines",
+            name="tool (poses used)",
+            line=dict(color=COLORS["tool"], width=7),
+            scene="scene",
+            meta=_meta("tcpcal/tools"),
+            hoverinfo="name",
+        )
+    )
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(empty),
+            mode="lines",
+            name="tool (poses left out)",
+            line=dict(color="#bbbbbb", width=5, dash="dash"),
+            scene="scene",
+            meta=_meta("tcpcal/tools_off"),
+            hoverinfo="name",
+        )
+    )
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(empty),
+            mode="markers+text",
+            name="flange",
+            text=[],
+            textposition="top center",
+            marker=dict(size=3, color="black"),
+            scene="scene",
+            meta=_meta("tcpcal/flanges"),
+            hoverinfo="text",
+            showlegend=False,
+        )
+    )
+    tr = _triad_trace(empty, name="flange frames", tag="tcpcal/frames", width=4)
+    # colours for the most triads the app draws, set once: changing line.color in a batched
+    # FigureWidget update would reset the colour of every other line trace in the batch
+    tr.line.color = _triads_colors(24)
+    tr.scene = "scene"
+    fig.add_trace(tr)
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(empty),
+            mode="markers",
+            name="touched point",
+            marker=dict(size=6, color=COLORS["path"]),
+            scene="scene",
+            meta=_meta("tcpcal/point"),
+            hoverinfo="name",
+        )
+    )
+    for t in _uncertainty_traces("tcpcal", np.zeros(3), np.eye(3) * 1e-12, 0.95, scene="scene2"):
+        fig.add_trace(t)
+    for axis, color in zip("xyz", _AXIS_COLORS, strict=True):
+        fig.add_trace(_residual_bar(f"d{axis} [mm]", color, f"tcpcal/res_{axis}"))
+    fig.update_layout(
+        template="plotly_white",
+        height=int(height),
+        width=int(width),
+        barmode="group",
+        margin=dict(l=10, r=10, t=40, b=10),
+        legend=dict(orientation="h", x=0.0, y=-0.08, yanchor="top"),
+        scene=dict(
+            aspectmode="cube",
+            xaxis_title="x [m]",
+            yaxis_title="y [m]",
+            zaxis_title="z [m]",
+            uirevision="tcpcal-session",
+            camera=dict(eye=dict(x=-1.1, y=-1.5, z=0.8)),
+        ),
+        scene2=_mm_scene(0.1, "tcpcal-ellipsoid"),
+        yaxis=dict(title="residual [mm]", zeroline=True),
+        uirevision="tcpcal",
+    )
+    return fig
+
+
+def _sphere_wire(n_lat: int = 5, n_lon: int = 8, m: int = 48) -> np.ndarray:
+    t = np.linspace(0.0, 2 * np.pi, m)
+    lats = np.linspace(-np.pi / 2, np.pi / 2, n_lat + 2)[1:-1]
+    rings = [
+        np.stack([np.cos(a) * np.cos(t), np.cos(a) * np.sin(t), np.full(m, np.sin(a))], -1)
+        for a in lats
+    ]
+    s = np.linspace(-np.pi / 2, np.pi / 2, m)
+    lons = [
+        np.stack([np.cos(s) * np.cos(b), np.cos(s) * np.sin(b), np.sin(s)], -1)
+        for b in np.linspace(0.0, np.pi, n_lon, endpoint=False)
+    ]
+    lons += [x * [-1, -1, 1] for x in lons]
+    return join_polylines(np.stack(rings + lons))
+
+
+def payload_calibration_figure(*, height: int = 760, width: int = 980) -> go.Figure:
+    """The empty figure of the payload app (:func:`labkit.widgets.payload_calibration_app`).
+
+    Left: the direction of gravity in the flange frame at every pose, on the unit sphere (the fit
+    needs them spread: all along one line leaves the CoG undetermined along it); right: CoG
+    estimate − truth with its 95 % ellipsoid [mm]; below: force [N] and torque [N·m] residuals.
+
+    Returns
+    -------
+    go.Figure
+        Traces tagged ``paycal/sphere``, ``paycal/tool_axis``, ``paycal/gravity``,
+        ``paycal/gravity_off``, ``paycal/tips``, ``paycal/ellipsoid``, ``paycal/truth``,
+        ``paycal/estimate``, ``paycal/force_x`` .. ``paycal/force_z``, ``paycal/torque_x`` ..
+        ``paycal/torque_z``.
+
+    Examples
+    --------
+    >>> from labkit.plots import trace_by_tag
+    >>> fig = payload_calibration_figure()
+    >>> trace_by_tag(fig, "paycal/torque_z").yaxis
+    'y2'
+    """
+    fig = make_subplots(
+        rows=2,
+        cols=2,
+        row_heights=[0.64, 0.36],
+        vertical_spacing=0.1,
+        horizontal_spacing=0.08,
+        specs=[[{"type": "scene"}, {"type": "scene"}], [{"type": "xy"}, {"type": "xy"}]],
+        subplot_titles=(
+            "gravity direction in the flange frame at every pose",
+            "CoG estimate − truth [mm], flange frame",
+            "force residuals [N]",
+            "torque residuals [N·m]",
+        ),
+    )
+    empty = np.zeros((0, 3))
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(_sphere_wire()),
+            mode="lines",
+            name="unit sphere",
+            line=dict(color="#dddddd", width=2),
+            scene="scene",
+            meta=_meta("paycal/sphere"),
+            hoverinfo="skip",
+            showlegend=False,
+        )
+    )
+    fig.add_trace(
+        go.Scatter3d(
+            x=[0.0, 0.0],
+            y=[0.0, 0.0],
+            z=[0.0, 1.3],
+            mode="lines+text",
+            text=["", "tool axis (flange z)"],
+            name="tool axis (flange z)",
+            line=dict(color=_AXIS_COLORS[2], width=5),
+            scene="scene",
+            meta=_meta("paycal/tool_axis"),
+            hoverinfo="name",
+            showlegend=False,
+        )
+    )
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(empty),
+            mode="lines",
+            name="gravity (poses used)",
+            line=dict(color=COLORS["path"], width=6),
+            scene="scene",
+            meta=_meta("paycal/gravity"),
+            hoverinfo="name",
+        )
+    )
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(empty),
+            mode="lines",
+            name="gravity (poses left out)",
+            line=dict(color="#bbbbbb", width=4, dash="dash"),
+            scene="scene",
+            meta=_meta("paycal/gravity_off"),
+            hoverinfo="name",
+        )
+    )
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(empty),
+            mode="markers+text",
+            text=[],
+            name="pose",
+            textposition="top center",
+            marker=dict(size=4, color="black"),
+            scene="scene",
+            meta=_meta("paycal/tips"),
+            hoverinfo="text",
+            showlegend=False,
+        )
+    )
+    for t in _uncertainty_traces("paycal", np.zeros(3), np.eye(3) * 1e-12, 0.95, scene="scene2"):
+        fig.add_trace(t)
+    for axis, color in zip("xyz", _AXIS_COLORS, strict=True):
+        fig.add_trace(_residual_bar(f"df{axis} [N]", color, f"paycal/force_{axis}"))
+    for axis, color in zip("xyz", _AXIS_COLORS, strict=True):
+        fig.add_trace(_residual_bar(f"dτ{axis} [N·m]", color, f"paycal/torque_{axis}", "x2", "y2"))
+    fig.update_layout(
+        template="plotly_white",
+        height=int(height),
+        width=int(width),
+        barmode="group",
+        margin=dict(l=10, r=10, t=40, b=10),
+        legend=dict(orientation="h", x=0.0, y=-0.08, yanchor="top"),
+        scene=dict(
+            aspectmode="cube",
+            xaxis=_fixed_axis([-1.35, 1.35], "x"),
+            yaxis=_fixed_axis([-1.35, 1.35], "y"),
+            zaxis=_fixed_axis([-1.35, 1.35], "z"),
+            uirevision="paycal-gravity",
+            camera=dict(eye=dict(x=1.4, y=-1.4, z=0.9)),
+        ),
+        scene2=_mm_scene(1.0, "paycal-ellipsoid"),
+        yaxis=dict(title="[N]"),
+        yaxis2=dict(title="[N·m]"),
+        uirevision="paycal",
+    )
+    return fig

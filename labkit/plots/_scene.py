@@ -1,0 +1,965 @@
+"""The shared scene machinery: 3-D figures in metres, tagged traces, ``add_*`` helpers, meshes.
+
+:func:`scene_figure` makes an empty scene with equal-aspect axes in the UR ``base`` frame. Every
+``add_*`` function takes a figure, adds one trace and returns the same figure; each trace carries
+a tag (``"<key>/<part>"``, see :func:`trace_tag`) by which :func:`update_traces` replaces its
+data in place. :func:`xyz_columns`, :func:`join_polylines` and :func:`triads_polyline` turn
+arrays into trace columns. The mesh helpers (:func:`cylinder_mesh`, :func:`capsule_mesh`,
+:func:`ellipsoid_mesh`, :func:`box_mesh`) return vertices and triangles, batched over leading
+dims, so a thousand obstacles are one trace.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+import plotly.io as pio
+
+from .._checks import as_float_array, check_points, check_rotations, check_transforms
+
+#: Default colours of scene parts (any plotly colour string works where a ``color`` is taken).
+COLORS = {
+    "arm": "#c9ced6",  # aluminium tubes
+    "housing": "#3f7fbf",  # UR-blue joint housings
+    "joints": "#1b1b1b",
+    "cart": "#d9d3c7",
+    "pedestal": "#6e7379",
+    "ghost": "lightblue",
+    "path": "#d62728",
+    "tool": "#444444",
+    "points": "#ff7f0e",
+    "plane": "#2ca02c",
+    "obstacle": "#9467bd",
+}
+_AXIS_COLORS = ("#e41a1c", "#4daf4a", "#377eb8")  # x red, y green, z blue
+_LIGHTING = dict(ambient=0.5, diffuse=0.7, specular=0.2, roughness=0.5, fresnel=0.1)
+_LIGHT_POSITION = dict(x=-1e4, y=-6e3, z=8e3)  # light from in front of the robot, above the camera
+
+
+def setup_notebook(renderer: str = "plotly_mimetype") -> None:
+    """Make plotly render figures the way the workbooks expect (call once, in the setup cell).
+
+    ``plotly_mimetype`` embeds the figure JSON in the notebook and JupyterLab's built-in plotly
+    renderer draws it: works offline and is deterministic, unlike ``notebook_connected`` (which
+    loads plotly.js from a CDN and stays blank offline).
+
+    Parameters
+    ----------
+    renderer : str, optional
+        A name from ``plotly.io.renderers``.
+
+    Examples
+    --------
+    >>> import plotly.io as pio
+    >>> old = pio.renderers.default
+    >>> setup_notebook(); pio.renderers.default
+    'plotly_mimetype'
+    >>> pio.renderers.default = old
+    """
+    if not isinstance(renderer, str):
+        raise TypeError(f"renderer: expected a renderer name, got {type(renderer).__name__}")
+    if renderer not in pio.renderers:
+        raise ValueError(f"renderer: expected one of {', '.join(pio.renderers)}, got {renderer!r}")
+    pio.renderers.default = renderer
+
+
+# --------------------------------------------------------------------------------------------
+# meshes (plain numpy, batched over leading dims)
+# --------------------------------------------------------------------------------------------
+
+
+def _frame_of_axis(w: np.ndarray):
+    """Unit axis and two unit vectors completing a right-handed frame (u, v, w), batched."""
+    norm = np.linalg.norm(w, axis=-1, keepdims=True)
+    w_hat = np.where(norm > 1e-12, w / np.where(norm > 1e-12, norm, 1.0), [0.0, 0.0, 1.0])
+    helper = np.where(np.abs(w_hat[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    u = np.cross(w_hat, helper)
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    v = np.cross(w_hat, u)
+    return u, v, w_hat
+
+
+def _radius(r, name: str, shape: tuple) -> np.ndarray:
+    arr = as_float_array(r, name)
+    if not np.isfinite(arr).all() or np.any(arr <= 0):
+        raise ValueError(f"{name}: expected finite values > 0, got {arr}")
+    try:
+        return np.broadcast_to(arr, shape)
+    except ValueError:
+        raise ValueError(f"{name}: expected a scalar or shape {shape}, got {arr.shape}") from None
+
+
+def _ring(n: int) -> np.ndarray:
+    t = 2 * np.pi * np.arange(n) / n
+    return np.stack([np.cos(t), np.sin(t)], -1)
+
+
+def _check_sides(n) -> int:
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
+        raise ValueError(f"n: expected an integer >= 3, got {n!r}")
+    return int(n)
+
+
+def cylinder_mesh(p0, p1, radius, *, n: int = 24, ref=None):
+    """Closed cylinders from ``p0`` to ``p1``, as triangle meshes (side plus two flat caps).
+
+    Parameters
+    ----------
+    p0, p1 : array_like, shape (..., 3)
+        Centres of the end faces [m] (broadcast against each other).
+    radius : float or array_like, shape (...)
+        Radius [m] of each cylinder.
+    n : int, optional
+        Facets around the circumference.
+    ref : array_like, shape (..., 3), optional
+        Direction (projected perpendicular to the axis) of the first vertex of each ring. Give a
+        direction fixed to the moving body (a link frame's axis) so that the facets move with it
+        rather than turn about the axis as it moves.
+
+    Returns
+    -------
+    vertices : ndarray, shape (..., 4 n + 2, 3)
+        Cap vertices are separate from side vertices so shading keeps the edges sharp.
+    faces : ndarray of int, shape (4 n, 3)
+        Vertex indices of each triangle (the same for every cylinder), ordered so that the
+        normals point outwards.
+
+    Examples
+    --------
+    >>> v, f = cylinder_mesh([0, 0, 0], [0, 0, 2], 0.5, n=8)
+    >>> v.shape, f.shape
+    ((34, 3), (32, 3))
+    >>> float(np.hypot(v[:8, 0], v[:8, 1]).max()), float(v[:, 2].max())
+    (0.5, 2.0)
+    """
+    n = _check_sides(n)
+    a, b = np.broadcast_arrays(check_points(p0, "p0"), check_points(p1, "p1"))
+    r = _radius(radius, "radius", a.shape[:-1])
+    u, v, w = _frame_of_axis(b - a)
+    if ref is not None:
+        ref_a = np.broadcast_to(check_points(ref, "ref"), a.shape)
+        u_ref = ref_a - np.sum(ref_a * w, axis=-1, keepdims=True) * w
+        norm = np.linalg.norm(u_ref, axis=-1, keepdims=True)
+        ok = norm > 1e-9
+        u = np.where(ok, u_ref / np.where(ok, norm, 1.0), u)
+        v = np.cross(w, u)
+    ring = _ring(n)
+    circ = r[..., None, None] * (ring[:, :1] * u[..., None, :] + ring[:, 1:] * v[..., None, :])
+    bottom = a[..., None, :] + circ
+    top = b[..., None, :] + circ
+    verts = np.concatenate([bottom, top, bottom, a[..., None, :], top, b[..., None, :]], axis=-2)
+    k = np.arange(n)
+    k1 = (k + 1) % n
+    side = np.concatenate([np.stack([k, k1, n + k], -1), np.stack([k1, n + k1, n + k], -1)])
+    cb = 2 * n + np.zeros(n, int)  # bottom cap ring starts at 2n, centre at 3n
+    cap0 = np.stack([np.full(n, 3 * n), cb + k1, cb + k], -1)
+    ct = 3 * n + 1  # top cap ring starts at 3n + 1, centre at 4n + 1
+    cap1 = np.stack([np.full(n, 4 * n + 1), ct + k, ct + k1], -1)
+    return verts, np.concatenate([side, cap0, cap1])
+
+
+def _stack_faces(n_rings: int, n: int) -> np.ndarray:
+    """Triangles of a closed surface: south pole (0), ``n_rings`` rings of ``n``, north pole."""
+    k = np.arange(n)
+    k1 = (k + 1) % n
+    south = np.stack([np.zeros(n, int), 1 + k1, 1 + k], -1)
+    quads = []
+    for i in range(n_rings - 1):  # loop over rings of one mesh, not over a batch
+        a, b = 1 + i * n, 1 + (i + 1) * n
+        quads += [np.stack([a + k, a + k1, b + k], -1), np.stack([a + k1, b + k1, b + k], -1)]
+    top = 1 + (n_rings - 1) * n
+    north = np.stack([np.full(n, 1 + n_rings * n), top + k, top + k1], -1)
+    return np.concatenate([south, *quads, north])
+
+
+def capsule_mesh(p0, p1, radius, *, n: int = 16, n_lat: int = 4):
+    """Capsules (cylinders with hemispherical ends) around the segments ``p0``-``p1``.
+
+    A capsule is the set of points within ``radius`` of the segment, the shape the collision
+    chapters use for links and needles; with ``p0 == p1`` it is a sphere.
+
+    Parameters
+    ----------
+    p0, p1 : array_like, shape (..., 3)
+        Segment end points [m].
+    radius : float or array_like, shape (...)
+        Radius [m].
+    n : int, optional
+        Facets around the circumference.
+    n_lat : int, optional
+        Latitude rings per hemisphere (besides the pole).
+
+    Returns
+    -------
+    vertices : ndarray, shape (..., 2 n_lat n + 2, 3)
+    faces : ndarray of int, shape (4 n_lat n, 3)
+
+    Examples
+    --------
+    >>> v, f = capsule_mesh([0, 0, 0], [1, 0, 0], 0.1)
+    >>> v.shape, f.shape
+    ((130, 3), (256, 3))
+    >>> float(v[:, 0].min()), float(v[:, 0].max())
+    (-0.1, 1.1)
+    """
+    n = _check_sides(n)
+    if isinstance(n_lat, bool) or not isinstance(n_lat, int | np.integer) or n_lat < 1:
+        raise ValueError(f"n_lat: expected an integer >= 1, got {n_lat!r}")
+    a, b = np.broadcast_arrays(check_points(p0, "p0"), check_points(p1, "p1"))
+    r = _radius(radius, "radius", a.shape[:-1])[..., None, None]
+    u, v, w = (x[..., None, :] for x in _frame_of_axis(b - a))
+    ring = _ring(n)
+    phi = np.concatenate(
+        [np.linspace(-np.pi / 2, 0, n_lat + 1)[1:], np.linspace(0, np.pi / 2, n_lat + 1)[:-1]]
+    )
+    centre = np.concatenate([np.zeros(n_lat, bool), np.ones(n_lat, bool)])
+    cphi = np.repeat(np.cos(phi), n)[:, None]
+    sphi = np.repeat(np.sin(phi), n)[:, None]
+    cu = np.tile(ring[:, 0], 2 * n_lat)[:, None]
+    sv = np.tile(ring[:, 1], 2 * n_lat)[:, None]
+    c = np.where(np.repeat(centre, n)[:, None], b[..., None, :], a[..., None, :])
+    rings = c + r * (cphi * (cu * u + sv * v) + sphi * w)
+    verts = np.concatenate([a[..., None, :] - r * w, rings, b[..., None, :] + r * w], axis=-2)
+    return verts, _stack_faces(2 * n_lat, n)
+
+
+def ellipsoid_mesh(center, radii, R=None, *, n: int = 24, n_lat: int = 12):
+    """Ellipsoids ``{c + R diag(radii) s : |s| = 1}`` as triangle meshes.
+
+    Parameters
+    ----------
+    center : array_like, shape (..., 3)
+        Centres [m].
+    radii : array_like, shape (..., 3) or float
+        Semi-axes [m] along the columns of ``R``.
+    R : array_like, shape (..., 3, 3), optional
+        Orientation (columns are the principal axes); identity by default.
+    n, n_lat : int, optional
+        Facets around and latitude rings from pole to pole.
+
+    Returns
+    -------
+    vertices : ndarray, shape (..., (n_lat - 1) n + 2, 3)
+    faces : ndarray of int, shape (2 (n_lat - 1) n, 3)
+
+    Examples
+    --------
+    >>> v, f = ellipsoid_mesh([0, 0, 0], [1, 2, 3])
+    >>> v.max(axis=0).round(6)
+    array([1., 2., 3.])
+    """
+    n = _check_sides(n)
+    if isinstance(n_lat, bool) or not isinstance(n_lat, int | np.integer) or n_lat < 2:
+        raise ValueError(f"n_lat: expected an integer >= 2, got {n_lat!r}")
+    c = check_points(center, "center")
+    rad = as_float_array(radii, "radii")
+    if rad.ndim == 0:
+        rad = np.full(3, float(rad))
+    rad = check_points(rad, "radii")
+    if np.any(rad <= 0):
+        raise ValueError(f"radii: expected values > 0, got {rad}")
+    Rm = np.eye(3) if R is None else check_rotations(R, "R")
+    phi = np.linspace(-np.pi / 2, np.pi / 2, n_lat + 1)[1:-1]
+    ring = _ring(n)
+    s = np.concatenate(
+        [
+            [[0.0, 0.0, -1.0]],
+            np.stack(
+                [
+                    np.outer(np.cos(phi), ring[:, 0]).ravel(),
+                    np.outer(np.cos(phi), ring[:, 1]).ravel(),
+                    np.repeat(np.sin(phi), n),
+                ],
+                -1,
+            ),
+            [[0.0, 0.0, 1.0]],
+        ]
+    )
+    scaled = s * rad[..., None, :]  # (..., V, 3)
+    verts = c[..., None, :] + scaled @ np.swapaxes(Rm, -1, -2)
+    return verts, _stack_faces(n_lat - 1, n)
+
+
+def box_mesh(lo, hi, T=None):
+    """Boxes with corners ``lo`` and ``hi`` in their own frame, optionally placed by ``T``.
+
+    Parameters
+    ----------
+    lo, hi : array_like, shape (..., 3)
+        Minimum and maximum corner [m], ``lo < hi`` per axis.
+    T : array_like, shape (..., 4, 4), optional
+        Pose of the box frame in the scene frame.
+
+    Returns
+    -------
+    vertices : ndarray, shape (..., 8, 3)
+    faces : ndarray of int, shape (12, 3)
+
+    Examples
+    --------
+    >>> v, f = box_mesh([0, 0, 0], [1, 2, 3])
+    >>> v.max(axis=0), f.shape
+    (array([1., 2., 3.]), (12, 3))
+    """
+    a, b = np.broadcast_arrays(check_points(lo, "lo"), check_points(hi, "hi"))
+    if np.any(a >= b):
+        raise ValueError(f"lo, hi: expected lo < hi on every axis, got lo={a}, hi={b}")
+    bits = np.array([[(i >> k) & 1 for k in range(3)] for i in range(8)], dtype=bool)
+    verts = np.where(bits, b[..., None, :], a[..., None, :])
+    if T is not None:
+        Tm = check_transforms(T, "T")
+        verts = verts @ np.swapaxes(Tm[..., :3, :3], -1, -2) + Tm[..., None, :3, 3]
+    # corner index = x + 2 y + 4 z; two outward triangles per face
+    faces = np.array(
+        [
+            [0, 2, 1],
+            [1, 2, 3],  # z = lo
+            [4, 5, 6],
+            [5, 7, 6],  # z = hi
+            [0, 1, 4],
+            [1, 5, 4],  # y = lo
+            [2, 6, 3],
+            [3, 6, 7],  # y = hi
+            [0, 4, 2],
+            [2, 4, 6],  # x = lo
+            [1, 3, 5],
+            [3, 7, 5],  # x = hi
+        ]
+    )
+    return verts, faces
+
+
+def _merge(verts: np.ndarray, faces: np.ndarray):
+    """Many meshes with the same topology (leading dims of ``verts``) -> one vertex/face list."""
+    nv = verts.shape[-2]
+    flat = verts.reshape(-1, nv, 3)
+    k = flat.shape[0]
+    f = (faces[None] + nv * np.arange(k)[:, None, None]).reshape(-1, 3)
+    return flat.reshape(-1, 3), f
+
+
+# --------------------------------------------------------------------------------------------
+# figure and generic traces
+# --------------------------------------------------------------------------------------------
+
+
+def _check_fig(fig) -> go.Figure:
+    if not isinstance(fig, go.Figure | go.FigureWidget):
+        raise TypeError(
+            f"fig: expected a plotly go.Figure or go.FigureWidget, got {type(fig).__name__}"
+        )
+    return fig
+
+
+def _f32(x) -> np.ndarray:
+    """float32 coordinates: 0.1 µm resolution at 1 m, half the JSON of float64."""
+    return np.ascontiguousarray(x, dtype=np.float32)
+
+
+def xyz_columns(p) -> dict:
+    """Points as the ``x``, ``y``, ``z`` columns of a plotly trace (float32), for any shape.
+
+    What :func:`update_traces` takes per tag and what ``go.Scatter3d(**xyz_columns(p))`` draws.
+    NaN rows are kept (plotly breaks a line there).
+
+    Parameters
+    ----------
+    p : array_like, shape (..., 3)
+        Points [m] (or any unit); NaN allowed.
+
+    Returns
+    -------
+    dict
+        ``{"x": (...,), "y": (...,), "z": (...,)}``, float32 (0.1 µm resolution at 1 m, half the
+        JSON of float64).
+
+    Examples
+    --------
+    >>> d = xyz_columns([[0.0, 1.0, 2.0], [3.0, 4.0, 5.0]])
+    >>> d["z"], d["z"].dtype
+    (array([2., 5.], dtype=float32), dtype('float32'))
+    """
+    a = _f32(p)
+    if a.ndim < 1 or a.shape[-1] != 3:
+        raise ValueError(f"p: expected shape (..., 3), got {a.shape}")
+    return {"x": a[..., 0], "y": a[..., 1], "z": a[..., 2]}
+
+
+def _mesh_trace(verts, faces, *, name, color, opacity=1.0, tag=None, flat=False, **kw) -> go.Mesh3d:
+    return go.Mesh3d(
+        **xyz_columns(verts),
+        i=faces[:, 0].astype(np.int32),
+        j=faces[:, 1].astype(np.int32),
+        k=faces[:, 2].astype(np.int32),
+        name=name,
+        color=color,
+        opacity=opacity,
+        meta=_meta(tag),
+        flatshading=flat,
+        lighting=_LIGHTING,
+        lightposition=_LIGHT_POSITION,
+        hoverinfo="name",
+        **{"showlegend": True, **kw},
+    )
+
+
+def join_polylines(lines) -> np.ndarray:
+    """Several polylines as one, with a NaN row between them (one plotly trace draws them all).
+
+    Parameters
+    ----------
+    lines : array_like, shape (..., m, 3)
+        ``k`` polylines of ``m`` points each (``k`` the product of the leading dims).
+
+    Returns
+    -------
+    ndarray, shape (k (m + 1) - 1, 3)
+        The polylines in order, separated by NaN rows (none after the last).
+
+    Examples
+    --------
+    >>> join_polylines(np.zeros((2, 2, 3)))[:, 0]
+    array([ 0.,  0., nan,  0.,  0.])
+    """
+    lines = as_float_array(lines, "lines")
+    if lines.ndim < 2 or lines.shape[-1] != 3:
+        raise ValueError(f"lines: expected shape (..., m, 3), got {lines.shape}")
+    m = lines.shape[-2]
+    flat = lines.reshape(-1, m, 3)
+    gap = np.full((flat.shape[0], 1, 3), np.nan)
+    return np.concatenate([flat, gap], axis=1).reshape(-1, 3)[:-1]
+
+
+def set_scene_bounds(fig, lo, hi, *, camera_eye=None):
+    """Fix the axis ranges to the box ``lo``-``hi`` with equal scale on all three axes.
+
+    Parameters
+    ----------
+    fig : go.Figure
+    lo, hi : array_like, shape (3,)
+        Opposite corners of the shown box [m].
+    camera_eye : array_like, shape (3,), optional
+        Camera position in plotly's normalised scene units.
+
+    Returns
+    -------
+    fig : go.Figure
+        The same figure.
+
+    Examples
+    --------
+    >>> fig = set_scene_bounds(go.Figure(), [-1, -1, 0], [1, 1, 1])
+    >>> fig.layout.scene.aspectratio.z
+    0.5
+    """
+    _check_fig(fig)
+    a, b = check_points(lo, "lo"), check_points(hi, "hi")
+    if a.shape != (3,) or b.shape != (3,) or np.any(a >= b):
+        raise ValueError(f"lo, hi: expected two (3,) corners with lo < hi, got {a}, {b}")
+    span = b - a
+    ratio = span / span.max()
+    axes = {}
+    for axis, lo_i, hi_i in zip("xyz", a, b, strict=True):
+        axes[f"{axis}axis"] = dict(
+            range=[float(lo_i), float(hi_i)], title=f"{axis} [m]", autorange=False
+        )
+        axes[f"{axis}axis"]["zeroline"] = False
+    fig.update_layout(
+        scene=dict(
+            aspectmode="manual",
+            aspectratio=dict(x=float(ratio[0]), y=float(ratio[1]), z=float(ratio[2])),
+            **axes,
+        )
+    )
+    if camera_eye is not None:
+        e = check_points(camera_eye, "camera_eye")
+        fig.update_layout(
+            scene_camera=dict(
+                eye=dict(x=float(e[0]), y=float(e[1]), z=float(e[2])), up=dict(x=0, y=0, z=1)
+            )
+        )
+    return fig
+
+
+def scene_figure(*, lo=(-1.0, -1.0, -0.7), hi=(1.0, 1.0, 1.2), title=None, height: int = 560):
+    """An empty 3-D scene in the labkit style: metres, equal aspect, camera in front of the robot.
+
+    Parameters
+    ----------
+    lo, hi : array_like, shape (3,), optional
+        Shown box [m]; the default holds a UR5e at full reach and the 2020 cart.
+    title : str, optional
+    height : int, optional
+        Figure height [px]; the width follows the notebook.
+
+    Returns
+    -------
+    fig : go.Figure
+
+    Examples
+    --------
+    >>> scene_figure().layout.scene.xaxis.title.text
+    'x [m]'
+    """
+    fig = go.Figure()
+    fig.update_layout(
+        template="plotly_white",
+        height=int(height),
+        margin=dict(l=0, r=0, t=40 if title else 10, b=0),
+        title=title,
+        uirevision="labkit",
+        scene_uirevision="labkit",
+        legend=dict(x=0.01, y=0.98, bgcolor="rgba(255,255,255,0.7)", itemsizing="constant"),
+    )
+    # The robot works at negative x (the 2020 scene): look from its right side (-y), slightly
+    # in front and above, so that the arm's reach along -x is seen across the picture.
+    return set_scene_bounds(fig, lo, hi, camera_eye=(-0.75, -1.15, 0.45))
+
+
+def trace_tag(trace):
+    """The labkit tag of a trace ("robot/arm"...; stored in ``trace.meta``), or None.
+
+    Tags live in ``meta`` because ``go.FigureWidget`` replaces every trace ``uid``.
+
+    Examples
+    --------
+    >>> trace_tag(go.Scatter3d(meta={"tag": "scene/points"}))
+    'scene/points'
+    """
+    m = trace.meta
+    return m.get("tag") if isinstance(m, dict) else None
+
+
+def _meta(tag):
+    if tag is None:
+        return None
+    if not isinstance(tag, str):
+        raise TypeError(f"tag: expected a string, got {type(tag).__name__}")
+    return {"tag": tag}
+
+
+def trace_by_tag(fig, tag: str):
+    """The trace of ``fig`` tagged ``tag`` (see :func:`trace_tag`).
+
+    Examples
+    --------
+    >>> from labkit.plots import robot_figure
+    >>> fig = robot_figure(np.zeros(6))
+    >>> trace_by_tag(fig, "robot/joints").name
+    'joints (DH frame origins)'
+    """
+    _check_fig(fig)
+    for t in fig.data:
+        if trace_tag(t) == tag:
+            return t
+    have = ", ".join(str(trace_tag(t)) for t in fig.data)
+    raise ValueError(f"tag: expected one of {have}, got {tag!r}")
+
+
+def update_traces(fig, data: dict):
+    """Replace the coordinates of traces in place, addressed by tag (one redraw).
+
+    This is how widgets move the robot: a ``go.FigureWidget`` sends only the changed arrays to the
+    browser; no new figure is made.
+
+    Parameters
+    ----------
+    fig : go.Figure or go.FigureWidget
+    data : mapping str -> mapping
+        ``{tag: {"x": ..., "y": ..., "z": ...}}`` as :func:`~labkit.plots.robot_trace_data`
+        returns (single configuration). Other keys (``i``, ``text``...) are set too.
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> from labkit.plots import robot_figure, robot_trace_data
+    >>> fig = robot_figure(np.zeros(6))
+    >>> fig = update_traces(fig, robot_trace_data([0, -np.pi / 2, 0, -np.pi / 2, 0, 0]))
+    >>> float(trace_by_tag(fig, "robot/joints").z[5]).__round__(4)
+    1.0794
+    """
+    _check_fig(fig)
+    index = {trace_tag(t): t for t in fig.data}
+    missing = [u for u in data if u not in index]
+    if missing:
+        raise ValueError(f"data: expected tags of traces in fig, got unknown {missing}")
+    with fig.batch_update():
+        for tag, props in data.items():
+            index[tag].update(props)
+    return fig
+
+
+def add_points(
+    fig, p, *, name="points", color=COLORS["points"], size=4, opacity=1.0, text=None, tag=None
+):
+    """Markers at points ``p`` (a workspace cloud, measured points, targets).
+
+    Parameters
+    ----------
+    fig : go.Figure
+    p : array_like, shape (..., 3)
+        Points [m].
+    name : str
+        Legend entry.
+    color : str or array_like, shape (...)
+        One colour, or one number per point (shown with a colour bar).
+    size : float
+        Marker size [px].
+    text : sequence of str, optional
+        Hover text per point.
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_points(go.Figure(), np.zeros((5, 3)), name="targets")
+    >>> fig.data[0].name, len(fig.data[0].x)
+    ('targets', 5)
+    """
+    _check_fig(fig)
+    pts = check_points(p, "p").reshape(-1, 3)
+    marker = dict(size=size, opacity=opacity)
+    if isinstance(color, str):
+        marker["color"] = color
+    else:
+        c = as_float_array(color, "color").reshape(-1)
+        if c.shape != (pts.shape[0],):
+            raise ValueError(f"color: expected one value per point ({pts.shape[0]}), got {c.shape}")
+        marker.update(color=c, colorscale="Viridis", showscale=True)
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(pts),
+            mode="markers",
+            marker=marker,
+            name=name,
+            meta=_meta(tag),
+            text=None if text is None else list(text),
+            hovertemplate="%{text}<br>" if text is not None else None,
+        )
+    )
+    return fig
+
+
+def add_path(
+    fig, p, *, name="path", color=COLORS["path"], width=4, markers=False, dash=None, tag=None
+):
+    """A polyline through ``p`` (a TCP path, a planned trajectory); leading dims draw several.
+
+    Parameters
+    ----------
+    fig : go.Figure
+    p : array_like, shape (..., m, 3)
+        Points along each path [m], m >= 1.
+    name : str
+    color : str
+    width : float
+        Line width [px].
+    markers : bool
+        Also mark each point.
+    dash : str, optional
+        ``"dash"``, ``"dot"``... (plotly line dash).
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_path(go.Figure(), np.zeros((2, 4, 3)))   # two paths of 4 points
+    >>> len(fig.data[0].x)                                  # joined by one NaN gap
+    9
+    """
+    _check_fig(fig)
+    pts = check_points(p, "p")
+    if pts.ndim < 2:
+        raise ValueError(f"p: expected shape (..., m, 3), got {pts.shape}")
+    fig.add_trace(
+        go.Scatter3d(
+            **xyz_columns(join_polylines(pts)),
+            mode="lines+markers" if markers else "lines",
+            line=dict(color=color, width=width, dash=dash),
+            marker=dict(size=3, color=color),
+            name=name,
+            meta=_meta(tag),
+            hoverinfo="name",
+        )
+    )
+    return fig
+
+
+def _triad_points(T: np.ndarray, scale: float) -> np.ndarray:
+    """(..., 4, 4) -> (..., 8, 3): o, o + s x, gap, o, o + s y, gap, o, o + s z."""
+    o = T[..., None, :3, 3]
+    axes = np.swapaxes(T[..., :3, :3], -1, -2)  # rows are the frame's x, y, z axes
+    tips = o + scale * axes
+    gap = np.full(o.shape, np.nan)
+    segs = [o, tips[..., 0:1, :], gap, o, tips[..., 1:2, :], gap, o, tips[..., 2:3, :]]
+    return np.concatenate(segs, axis=-2)
+
+
+def triads_polyline(T, *, scale: float = 0.1) -> np.ndarray:
+    """Coordinate frames as one polyline of RGB triads, 8 points per frame, NaN rows between.
+
+    Each triad is origin, x tip, gap, origin, y tip, gap, origin, z tip; the points of frame
+    ``k`` start at row ``9 k``. :func:`add_frame` draws it with x red, y green, z blue.
+
+    Parameters
+    ----------
+    T : array_like, shape (..., 4, 4)
+        Poses of the frames.
+    scale : float, optional
+        Axis length [m].
+
+    Returns
+    -------
+    ndarray, shape (9 k - 1, 3)
+        ``k`` the number of frames.
+
+    Examples
+    --------
+    >>> p = triads_polyline(np.broadcast_to(np.eye(4), (2, 4, 4)), scale=0.5)
+    >>> p.shape, p[1].tolist(), p[10].tolist()
+    ((17, 3), [0.5, 0.0, 0.0], [0.5, 0.0, 0.0])
+    """
+    Tm = check_transforms(T, "T")
+    pts = _triad_points(Tm, float(scale)).reshape(-1, 8, 3)
+    return np.concatenate([pts, np.full((pts.shape[0], 1, 3), np.nan)], 1).reshape(-1, 3)[:-1]
+
+
+def _triads_colors(n: int) -> np.ndarray:
+    """Colour values (0 x, 1 y, 2 z) of the points of ``n`` triads of :func:`triads_polyline`.
+
+    Period 9 (8 points and the gap), so that every triad, not only the first, is red-green-blue.
+    """
+    return np.tile(np.array([0, 0, 0, 1, 1, 1, 2, 2, 2], float), n)[: max(9 * n - 1, 0)]
+
+
+def _triad_trace(pts: np.ndarray, *, name, tag, width=6) -> go.Scatter3d:
+    # one triad is o, x tip, gap, o, y tip, gap, o, z tip (8 points) and several are joined with
+    # one more gap, so the colours repeat with period 9; plain colour strings (not a numeric
+    # array with a colour scale, which plotly.js receives as a typed array and warns about)
+    n = pts.shape[0]
+    period = [_AXIS_COLORS[0]] * 3 + [_AXIS_COLORS[1]] * 3 + [_AXIS_COLORS[2]] * 3
+    color = (period * (n // 9 + 1))[:n]
+    return go.Scatter3d(
+        **xyz_columns(pts),
+        mode="lines",
+        name=name,
+        meta=_meta(tag),
+        hoverinfo="name",
+        line=dict(color=color, width=width),
+    )
+
+
+def add_frame(fig, T, *, name="frame", scale=0.1, width=6, tag=None):
+    """Coordinate frames as RGB triads (x red, y green, z blue); leading dims draw several.
+
+    Parameters
+    ----------
+    fig : go.Figure
+    T : array_like, shape (..., 4, 4)
+        Poses of the frames in the scene frame.
+    scale : float
+        Axis length [m].
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_frame(go.Figure(), np.eye(4), name="base frame")
+    >>> fig.data[0].x[:2].tolist()
+    [0.0, 0.10000000149011612]
+    """
+    _check_fig(fig)
+    fig.add_trace(_triad_trace(triads_polyline(T, scale=scale), name=name, tag=tag, width=width))
+    return fig
+
+
+def _add_mesh(fig, verts, faces, *, name, color, opacity, tag, flat=False):
+    _check_fig(fig)
+    v, f = _merge(verts, faces)
+    fig.add_trace(_mesh_trace(v, f, name=name, color=color, opacity=opacity, tag=tag, flat=flat))
+    return fig
+
+
+def add_box(fig, lo, hi, *, T=None, name="box", color=COLORS["obstacle"], opacity=0.6, tag=None):
+    """Boxes (cuboids) from corners ``lo``, ``hi`` in their frame ``T`` (see :func:`box_mesh`).
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_box(go.Figure(), [0, 0, -0.7], [0.4, 0.4, 0], name="cart")
+    >>> fig.data[0].type, len(fig.data[0].i)
+    ('mesh3d', 12)
+    """
+    v, f = box_mesh(lo, hi, T)
+    return _add_mesh(fig, v, f, name=name, color=color, opacity=opacity, tag=tag, flat=True)
+
+
+def add_cylinder(
+    fig, p0, p1, radius, *, name="cylinder", color=COLORS["obstacle"], opacity=1.0, n=24, tag=None
+):
+    """Closed cylinders between ``p0`` and ``p1`` (see :func:`cylinder_mesh`), one trace.
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_cylinder(go.Figure(), np.zeros((3, 3)), np.ones((3, 3)), 0.1, n=8)
+    >>> len(fig.data[0].x), len(fig.data[0].i)      # three cylinders, 34 vertices each
+    (102, 96)
+    """
+    v, f = cylinder_mesh(p0, p1, radius, n=n)
+    return _add_mesh(fig, v, f, name=name, color=color, opacity=opacity, tag=tag)
+
+
+def add_capsule(
+    fig, p0, p1, radius, *, name="capsule", color=COLORS["obstacle"], opacity=0.6, n=16, tag=None
+):
+    """Capsules around segments ``p0``-``p1`` (see :func:`capsule_mesh`), one trace.
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_capsule(go.Figure(), [0, 0, 0], [0.1, 0, 0], 0.002, name="needle")
+    >>> fig.data[0].name
+    'needle'
+    """
+    v, f = capsule_mesh(p0, p1, radius, n=n)
+    return _add_mesh(fig, v, f, name=name, color=color, opacity=opacity, tag=tag)
+
+
+def add_sphere(
+    fig, center, radius, *, name="sphere", color=COLORS["obstacle"], opacity=0.6, n=16, tag=None
+):
+    """Spheres (the report's chains of needle spheres are one call), one trace.
+
+    Parameters
+    ----------
+    center : array_like, shape (..., 3)
+        Centres [m].
+    radius : float or array_like, shape (...)
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_sphere(go.Figure(), np.zeros((7, 3)), 0.01)
+    >>> len(fig.data[0].x) // 7
+    130
+    """
+    c = check_points(center, "center")
+    v, f = capsule_mesh(c, c, radius, n=n)
+    return _add_mesh(fig, v, f, name=name, color=color, opacity=opacity, tag=tag)
+
+
+def add_ellipsoid(
+    fig,
+    center,
+    radii,
+    R=None,
+    *,
+    name="ellipsoid",
+    color=COLORS["obstacle"],
+    opacity=0.4,
+    n=24,
+    tag=None,
+):
+    """Ellipsoids (needle envelopes, uncertainty and manipulability ellipsoids), one trace.
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_ellipsoid(go.Figure(), [0, 0, 0], [0.1, 0.02, 0.02])
+    >>> fig.data[0].opacity
+    0.4
+    """
+    v, f = ellipsoid_mesh(center, radii, R, n=n)
+    return _add_mesh(fig, v, f, name=name, color=color, opacity=opacity, tag=tag)
+
+
+def add_plane(
+    fig,
+    point,
+    normal,
+    *,
+    size=1.0,
+    x_axis=None,
+    name="plane",
+    color=COLORS["plane"],
+    opacity=0.5,
+    tag=None,
+):
+    """A rectangle of the plane through ``point`` with ``normal``, centred on ``point``.
+
+    Parameters
+    ----------
+    fig : go.Figure
+    point : array_like, shape (3,)
+        Centre of the drawn rectangle [m].
+    normal : array_like, shape (3,)
+        Plane normal (any length > 0).
+    size : float or (float, float)
+        Side lengths [m] along ``x_axis`` and ``normal × x_axis``.
+    x_axis : array_like, shape (3,), optional
+        In-plane direction of the first side (projected into the plane); by default the scene x
+        axis, or y when the normal is along x.
+
+    Returns
+    -------
+    fig : the same figure
+
+    Examples
+    --------
+    >>> fig = add_plane(go.Figure(), [-0.525, 0, 0], [0, 0, 1], size=(0.55, 1.5), name="patient")
+    >>> [float(min(fig.data[0].x)), float(max(fig.data[0].x))]
+    [-0.800000011920929, -0.25]
+    """
+    _check_fig(fig)
+    c = check_points(point, "point")
+    nrm = check_points(normal, "normal")
+    if c.shape != (3,) or nrm.shape != (3,):
+        raise ValueError(f"point, normal: expected shape (3,), got {c.shape}, {nrm.shape}")
+    ln = np.linalg.norm(nrm)
+    if ln < 1e-12:
+        raise ValueError("normal: expected a non-zero vector, got length 0")
+    nrm = nrm / ln
+    if x_axis is None:
+        x_axis = [1.0, 0.0, 0.0] if abs(nrm[0]) < 0.9 else [0.0, 1.0, 0.0]
+    xa = check_points(x_axis, "x_axis")
+    xa = xa - nrm * (xa @ nrm)
+    if np.linalg.norm(xa) < 1e-9:
+        raise ValueError("x_axis: expected a direction not parallel to normal")
+    xa /= np.linalg.norm(xa)
+    ya = np.cross(nrm, xa)
+    su, sv = np.broadcast_to(as_float_array(size, "size"), (2,))
+    if su <= 0 or sv <= 0:
+        raise ValueError(f"size: expected side lengths > 0, got {(float(su), float(sv))}")
+    corners = np.array(
+        [c + s * su / 2 * xa + t * sv / 2 * ya for s, t in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    )
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    fig.add_trace(
+        _mesh_trace(corners, faces, name=name, color=color, opacity=opacity, tag=tag, flat=True)
+    )
+    return fig
