@@ -10,12 +10,9 @@ import argparse
 import importlib
 import os
 import pkgutil
-import platform
 import sys
 
-import numpy as np
-
-from ._table import markdown
+from ._table import machine, markdown
 
 
 def main(argv=None) -> int:
@@ -27,11 +24,7 @@ def main(argv=None) -> int:
     names = sorted(m.name for m in pkgutil.iter_modules([here]) if m.name.startswith("bench_"))
     if args.topics:
         names = [n for n in names if n.removeprefix("bench_") in args.topics]
-    print(
-        f"Machine: {platform.machine()}, {os.cpu_count()} cores, "
-        f"Python {platform.python_version()}, "
-        f"numpy {np.__version__}\n"
-    )
+    print(machine() + "\n")
     failed = 0
     for name in names:
         mod = importlib.import_module(f"benchmarks.{name}")

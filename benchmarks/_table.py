@@ -64,3 +64,71 @@ def markdown(rows: list[dict], title: str | None = None) -> str:
         ]
         out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out)
+
+
+def best_times(*fns, repeat: int = 5, number: int = 1, warmup: int = 1) -> list[float]:
+    """Best wall time [s] of each ``fn()``, measured back to back.
+
+    Each round times every function once in turn (``number`` calls each), so a load spike on a
+    shared machine hits all of them alike; the best round of each is returned.
+    """
+    for fn in fns:
+        for _ in range(warmup):
+            fn()
+    best = [float("inf")] * len(fns)
+    for _ in range(repeat):
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            for _ in range(number):
+                fn()
+            best[i] = min(best[i], (time.perf_counter() - t0) / number)
+    return best
+
+
+def ratio(slower: float, faster: float) -> str:
+    """``slower / faster`` as ``"3.2x"`` (two significant digits below 10)."""
+    r = slower / faster
+    return f"{r:.2g}x" if r < 10 else f"{r:,.0f}x"
+
+
+NOT_INSTALLED = "not installed (pip install -r benchmarks/requirements.txt)"
+
+
+def machine() -> str:
+    """One line naming the machine: CPU model, cores, Python, numpy and its BLAS."""
+    import os
+    import platform
+
+    import numpy as np
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    blas = "BLAS unknown (threadpoolctl not installed)"
+    try:
+        from threadpoolctl import threadpool_info
+
+        libs = [i for i in threadpool_info() if i.get("user_api") == "blas"]
+        mine = [i for i in libs if "numpy" in i.get("filepath", "")] or libs
+        if mine:
+            i = mine[0]
+            blas = (
+                f"BLAS {i.get('internal_api')} {i.get('version')} "
+                f"({i.get('architecture')}, {i.get('num_threads')} threads)"
+            )
+    except ImportError:
+        pass
+    try:
+        load = f", load average {os.getloadavg()[0]:.1f}"
+    except OSError:
+        load = ""
+    return (
+        f"Machine: {cpu}, {platform.machine()}, {os.cpu_count()} cores{load}; "
+        f"Python {platform.python_version()}, numpy {np.__version__}, {blas}"
+    )

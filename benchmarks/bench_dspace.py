@@ -7,8 +7,11 @@ pose (8 branches, each with 4x4 DH products and two ``np.linalg.inv``) and count
 
 The peer here is a scalar re-implementation of that algorithm written for this benchmark in the
 original's style (one pose per call, small numpy arrays, general inverses). It is timed on a subset
-of the 400,000 poses and extrapolated; its classification of the subset is checked against labkit's
-before the numbers are printed. labkit's ``dspace`` does the whole grid at once.
+of the 400,000 poses (warmed up, best of N, as labkit is) and extrapolated; its classification of
+the subset is checked against labkit's before the numbers are printed. labkit's ``dspace`` does
+the whole grid at once. The headline is ``solver='ik'``, which solves every pose's angles as the
+peer does; the default solver only tests whether solutions exist, which is less work, so its row
+is shown but marked as not like for like. Targets are ratios against the peer in the same run.
 """
 
 from __future__ import annotations
@@ -22,7 +25,9 @@ from labkit import workspace as ws
 
 from ._table import best_time, fmt
 
-TARGETS = {"original_s": 0.5, "large_s": 60.0, "large_bytes": 1e9}
+# The 2020 targets (0.5 s for the original grid, 60 s for 1 M x 100), restated as ratios against
+# the scalar algorithm measured in the same run (it took 75 s and 5 h on the machine that set them).
+TARGETS = {"original_ratio": 150.0, "large_ratio": 300.0, "large_bytes": 1e9}
 
 
 # --------------------------------------------------------------------------------------------
@@ -134,14 +139,18 @@ def run(quick: bool = False) -> list[dict]:
     tool = np.array(ws.ORIGINAL_TCP)
     n_poses = len(grid) * len(R400)
 
-    # --- peer: the 2020 algorithm on a strided subset, extrapolated
+    # --- peer: the 2020 algorithm on a strided subset, warmed, best of N, extrapolated
+    repeat = 3 if quick else 5
     n_sub = 400 if quick else 2000
     flat = np.linspace(0, n_poses - 1, n_sub).astype(int)
     pairs = np.stack([flat // len(R400), flat % len(R400)], -1)
+    peer_labels = []
+
+    def peer_run():
+        peer_labels[:] = [_scalar_classify(grid[i], R400[j], tool) for i, j in pairs]
+
     with np.errstate(invalid="ignore", divide="ignore"):
-        t0 = time.perf_counter()
-        peer_labels = [_scalar_classify(grid[i], R400[j], tool) for i, j in pairs]
-        per_pose = (time.perf_counter() - t0) / n_sub
+        per_pose = best_time(peer_run, repeat=3, warmup=1) / n_sub
     labels = _labkit_classify(pairs, grid, R400, tool)
     agree = bool(np.all(labels == np.array(peer_labels, dtype=object)))
     if not agree:
@@ -150,36 +159,40 @@ def run(quick: bool = False) -> list[dict]:
             "differently; benchmark numbers would not be comparable"
         )
     peer_total = per_pose * n_poses
+    peer_cell = (
+        f"2020 algorithm, scalar: {per_pose * 1e3:.2f} ms/pose x 400k = {peer_total:.0f} s "
+        f"(best of 3 on {n_sub} poses after a warm-up, extrapolated; "
+        "2020 measured ~150 s)"
+    )
 
-    # --- labkit: the whole original run
-    repeat = 3 if quick else 5
-    t_lab = best_time(
-        lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False), repeat=repeat
+    # --- labkit, like for like: every pose's angles solved (labkit.kinematics.ik), the headline
+    t_ik = best_time(
+        lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False, solver="ik"),
+        repeat=max(1, repeat - 2),
     )
     res = ws.original_dspace()
     rows.append(
         {
             "case": f"2020 dspace: 1,000 points x 400 orientations ({res.n_dspace} dspace, "
-            f"{res.n_reachable} 'reachable')",
-            "labkit": fmt(t_lab, "s"),
-            "peer": f"2020 algorithm, scalar: {per_pose * 1e3:.2f} ms/pose x 400k = "
-            f"{peer_total:.0f} s "
-            f"(extrapolated from {n_sub} poses; 2020 measured ~150 s)",
-            "ratio": f"{peer_total / t_lab:,.0f}x",
-            "target": f"<= {TARGETS['original_s']} s",
-            "met": t_lab <= TARGETS["original_s"],
+            f"{res.n_reachable} 'reachable'), solver='ik': all angles solved, as the peer does",
+            "labkit": fmt(t_ik, "s"),
+            "peer": peer_cell,
+            "ratio": f"{peer_total / t_ik:,.0f}x",
+            "target": f">= {TARGETS['original_ratio']:.0f}x the scalar algorithm",
+            "met": peer_total / t_ik >= TARGETS["original_ratio"],
         }
     )
-    t_ik = best_time(
-        lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False, solver="ik"),
-        repeat=max(1, repeat - 2),
+    # --- labkit's default: an existence test, no angles solved (not the peer's work)
+    t_lab = best_time(
+        lambda: ws.dspace(grid, R400, tcp=tool, joint_limits=False, progress=False), repeat=repeat
     )
     rows.append(
         {
-            "case": "same, solver='ik' (labkit.kinematics.ik on all 400k poses)",
-            "labkit": fmt(t_ik, "s"),
-            "peer": f"{peer_total:.0f} s",
-            "ratio": f"{peer_total / t_ik:,.0f}x",
+            "case": "same grid, default solver: existence test only, no angles solved "
+            "(less work than the peer)",
+            "labkit": fmt(t_lab, "s"),
+            "peer": f"{peer_total:.0f} s (solves every angle)",
+            "ratio": f"{peer_total / t_lab:,.0f}x (not like for like)",
         }
     )
 
@@ -200,10 +213,10 @@ def run(quick: bool = False) -> list[dict]:
             f"{int(df.reachable.sum()):,} reachable)",
             "labkit": f"{fmt(t_big, 's')}, peak {fmt(peak, 'B')}",
             "peer": f"{per_pose * len(P) * 100 / 3600:.0f} h (2020 algorithm, extrapolated)",
-            "ratio": f"{per_pose * len(P) * 100 / t_big:,.0f}x",
-            "target": f"<= {TARGETS['large_s']:.0f} s, <= 1 GB"
-            + (" (full size: 1 M positions)" if quick else ""),
-            "met": t_big <= TARGETS["large_s"] * (len(P) / 1e6) and peak <= TARGETS["large_bytes"],
+            "ratio": f"{per_pose * len(P) * 100 / t_big:,.0f}x (existence test, not like for like)",
+            "target": f">= {TARGETS['large_ratio']:.0f}x the scalar algorithm, <= 1 GB",
+            "met": per_pose * len(P) * 100 / t_big >= TARGETS["large_ratio"]
+            and peak <= TARGETS["large_bytes"],
         }
     )
     return rows

@@ -1,9 +1,20 @@
-"""FK / IK / Jacobian throughput, latency and memory, beside roboticstoolbox-python and pinocchio.
+"""FK / IK / Jacobian throughput, latency and memory, beside the peers, same poses, same run.
 
-Peers (optional, ``benchmarks/requirements.txt``): roboticstoolbox's batched ``ets().fkine`` and
-its C++ ``ikine_LM`` (one solution per call, so its IK is timed on a subset and reported per pose);
-pinocchio's ``forwardKinematics`` (one configuration per call from Python). Both are given the
-same UR5e DH table as labkit, and their results are checked against labkit's before timing.
+Peers (optional, ``benchmarks/requirements.txt``; a missing one says "not installed"):
+
+* roboticstoolbox-python: batched ``ets().fkine``, timed on the same poses at every batch size;
+  its numeric ``ikine_LM`` (one solution per call) is reported on its own row, started from a good
+  guess (the true joints perturbed by up to 0.1 rad each), with its success rate checked by FK
+  (``tol=1e-14``: at its default ``tol=1e-6``, a bound on the squared error, it stops about
+  5e-5 from the pose);
+* pinocchio: ``forwardKinematics``, one configuration per call;
+* ur-analytic-ik: closed-form FK and IK (all solutions), one pose per call from Python. This is
+  the like-for-like peer of ``labkit.ik``; its frame is checked first (its zero pose is labkit's).
+
+All peers get labkit's UR5e geometry and their FK is checked against labkit's before timing.
+Single calls are timed back to back with the peer (:func:`best_times`), best of N rounds, so the
+ratios hold on a shared machine even where the absolute figures do not (they vary about 3x
+between machines of this kind). Targets are ratios only.
 """
 
 from __future__ import annotations
@@ -12,50 +23,34 @@ import numpy as np
 
 import labkit as lk
 
-from ._table import best_time, fmt, peak_memory
+from . import _peers
+from ._table import NOT_INSTALLED, best_time, best_times, fmt, peak_memory, ratio
 
-TARGETS = {"fk": 10e6, "ik": 1e6, "fk_single_us": 20.0, "fk_vs_rtb": 20.0}
-
-
-def _rtb_robot(m):
-    try:
-        import roboticstoolbox as rtb
-    except ImportError:
-        return None
-    links = [
-        rtb.RevoluteDH(
-            d=float(m.d[i]),
-            a=float(m.a[i]),
-            alpha=float(m.alpha[i]),
-            offset=float(m.theta_offset[i]),
-        )
-        for i in range(6)
-    ]
-    return rtb.DHRobot(links, name=m.name).ets()
+TARGETS = {
+    "fk_vs_rtb": 20.0,  # batched fk, 1 M poses, against rtb's batched fkine on the same poses
+    "single_vs_uaik": 1.0,  # single fk / ik / ik_nearest: at most ur-analytic-ik's per-call time
+    "ik_batch_vs_uaik_loop": 10.0,  # batched ik per pose against ur-analytic-ik's Python loop
+}
 
 
-def _pin_model(m):
-    try:
-        import pinocchio as pin
-    except ImportError:
-        return None
-    model = pin.Model()
-    parent, placement = 0, pin.SE3.Identity()
-    for i in range(6):
-        jid = model.addJoint(parent, pin.JointModelRZ(), placement, f"j{i + 1}")
-        model.appendBodyToJoint(jid, pin.Inertia.Random(), pin.SE3.Identity())
-        Tz = np.eye(4)
-        Tz[2, 3] = m.d[i]
-        Tx = np.eye(4)
-        Tx[0, 3] = m.a[i]
-        Rx = np.eye(4)
-        Rx[:3, :3] = lk.transforms.rot_x(m.alpha[i])
-        link = Tz @ Tx @ Rx  # the DH link transform after joint i's rotation
-        placement = pin.SE3(link[:3, :3], link[:3, 3])
-        parent = jid
-    flange = placement
-    data = model.createData()
-    return pin, model, data, flange, parent
+def _us(t: float) -> str:
+    return f"{t * 1e6:.1f} µs"
+
+
+def _single_row(case, t_lab, peers, target_peer=None):
+    """A single-call row: labkit's time, every peer's, ratio against ``target_peer``."""
+    row = {"case": case, "labkit": _us(t_lab)}
+    cells = [f"{name} {_us(t) if isinstance(t, float) else t}" for name, t in peers.items()]
+    row["peer"] = ", ".join(cells) if cells else "–"
+    if target_peer is not None:
+        row["target"] = f"<= {target_peer} per call (ratio >= {TARGETS['single_vs_uaik']:.0f}x)"
+        tp = peers.get(target_peer)
+        if isinstance(tp, float):
+            row["ratio"] = f"{ratio(tp, t_lab)} ({target_peer} / labkit)"
+            row["met"] = tp / t_lab >= TARGETS["single_vs_uaik"]
+        else:
+            row["ratio"] = f"– ({target_peer} not installed)"
+    return row
 
 
 def run(quick: bool = False) -> list[dict]:
@@ -63,93 +58,171 @@ def run(quick: bool = False) -> list[dict]:
     rng = np.random.default_rng(0)
     sizes = (1_000, 100_000) if quick else (1_000, 100_000, 1_000_000)
     repeat = 3 if quick else 5
+    n_loop = 2_000 if quick else 20_000  # poses for the one-call-per-pose peers
     rows = []
-    ets = _rtb_robot(m)
-    pin_stuff = _pin_model(m)
+    ets = _peers.rtb_robot(m)
+    pin_fk = _peers.pin_fk(m)
+    uik = _peers.uaik()
+    if uik is not None:
+        _peers.check_uaik_frame(uik)
 
-    # --- FK throughput
-    rtb_rate = None
-    if ets is not None:
-        qs = rng.uniform(-np.pi, np.pi, (20_000, 6))
-        assert np.allclose(np.array(ets.fkine(qs).A), lk.fk(qs), atol=1e-12)
-        rtb_rate = len(qs) / best_time(lambda: ets.fkine(qs), repeat=3)
+    # --- FK throughput: labkit batched against rtb batched, the same poses at every size
     for n in sizes:
         q = rng.uniform(-np.pi, np.pi, (n, 6))
-        rate = n / best_time(lambda q=q: lk.fk(q), repeat=repeat)
-        row = {"case": f"batch fk, {n:,} poses", "labkit": fmt(rate, "poses/s")}
-        if rtb_rate is not None:
-            row["peer"] = f"rtb fkine {fmt(rtb_rate, 'poses/s')}"
-            row["ratio"] = f"{rate / rtb_rate:.0f}x"
+        row = {"case": f"batch fk, {n:,} poses"}
+        if ets is not None:
+            if n == sizes[0]:
+                assert np.allclose(np.array(ets.fkine(q).A), lk.fk(q), atol=1e-12)
+            t_lab, t_rtb = best_times(
+                lambda q=q: lk.fk(q), lambda q=q: ets.fkine(q), repeat=repeat if n < 1e6 else 2
+            )
+            row["peer"] = f"rtb fkine (batched) {fmt(n / t_rtb, 'poses/s')}"
+            row["ratio"] = ratio(t_rtb, t_lab)
+        else:
+            t_lab = best_time(lambda q=q: lk.fk(q), repeat=repeat)
+            row["peer"] = f"rtb {NOT_INSTALLED}"
+        row["labkit"] = fmt(n / t_lab, "poses/s")
         if n == sizes[-1]:
-            row["target"] = (
-                f">= {fmt(TARGETS['fk'], 'poses/s')}, >= {TARGETS['fk_vs_rtb']:.0f}x rtb"
-            )
-            row["met"] = rate >= TARGETS["fk"] and (
-                rtb_rate is None or rate / rtb_rate >= TARGETS["fk_vs_rtb"]
-            )
+            row["target"] = f">= {TARGETS['fk_vs_rtb']:.0f}x rtb"
+            if ets is not None:
+                row["met"] = t_rtb / t_lab >= TARGETS["fk_vs_rtb"]
         rows.append(row)
 
-    # --- FK single-call latency
-    q1 = np.array([0.3, -1.2, 1.1, -0.9, 1.4, 0.2])
-    t_single = best_time(lambda: lk.fk(q1), repeat=repeat, number=2000)
-    row = {
-        "case": "single fk call",
-        "labkit": f"{t_single * 1e6:.1f} µs",
-        "target": f"<= {TARGETS['fk_single_us']:.0f} µs",
-        "met": t_single * 1e6 <= TARGETS["fk_single_us"],
-    }
-    peers = []
-    if ets is not None:
-        peers.append(f"rtb {best_time(lambda: ets.fkine(q1), repeat=3, number=500) * 1e6:.1f} µs")
-    if pin_stuff is not None:
-        pin, model, data, flange, last = pin_stuff
-
-        def pin_fk(q):
-            pin.forwardKinematics(model, data, q)
-            return (data.oMi[last] * flange).homogeneous
-
-        assert np.allclose(pin_fk(q1), lk.fk(q1), atol=1e-12)
-        peers.append(
-            f"pinocchio {best_time(lambda: pin_fk(q1), repeat=3, number=2000) * 1e6:.1f} µs"
+    # --- FK one call per pose, every library timed the same way (a Python loop)
+    qp = rng.uniform(-np.pi, np.pi, (2_000 if quick else 5_000, 6))
+    fns = {"labkit": lambda: [lk.fk(x) for x in qp]}
+    if pin_fk is not None:
+        assert np.allclose([pin_fk(x) for x in qp[:100]], lk.fk(qp[:100]), atol=1e-12)
+        fns["pinocchio"] = lambda: [pin_fk(x) for x in qp]
+    if uik is not None:
+        assert np.allclose(
+            [uik.forward_kinematics(*x) for x in qp[:100]], lk.fk(qp[:100]), atol=1e-12
         )
-        qp = rng.uniform(-np.pi, np.pi, (5000, 6))
-        pin_rate = len(qp) / best_time(lambda: [pin_fk(x) for x in qp], repeat=2)
-        rows.append(
-            {
-                "case": "fk, 5,000 poses from a Python loop",
-                "labkit": fmt(5000 / best_time(lambda: lk.fk(qp), repeat=repeat), "poses/s"),
-                "peer": f"pinocchio {fmt(pin_rate, 'poses/s')}",
-            }
-        )
-    row["peer"] = ", ".join(peers) if peers else "–"
-    rows.append(row)
-
-    # --- IK throughput (all 8 solutions)
-    rtb_ik = None
-    if ets is not None:
-        Ts = lk.fk(rng.uniform(-np.pi, np.pi, (100, 6)))
-        import spatialmath as sm
-
-        poses = [sm.SE3(T, check=False) for T in Ts]
-        rtb_ik = len(poses) / best_time(lambda: [ets.ikine_LM(P) for P in poses], repeat=2)
-    for n in sizes:
-        T = lk.fk(rng.uniform(-np.pi, np.pi, (n, 6)))
-        rate = n / best_time(lambda T=T: lk.ik(T), repeat=repeat)
-        row = {"case": f"batch ik (all 8), {n:,} poses", "labkit": fmt(rate, "poses/s")}
-        if rtb_ik is not None:
-            row["peer"] = f"rtb ikine_LM (1 solution) {fmt(rtb_ik, 'poses/s')}"
-            row["ratio"] = f"{rate / rtb_ik:.0f}x"
-        if n == sizes[-1]:
-            row["target"] = f">= {fmt(TARGETS['ik'], 'poses/s')}"
-            row["met"] = rate >= TARGETS["ik"]
-        rows.append(row)
-    T1 = lk.fk(q1)
+        fns["ur-analytic-ik"] = lambda: [uik.forward_kinematics(*x) for x in qp]
+    ts = dict(zip(fns, best_times(*fns.values(), repeat=repeat), strict=True))
+    peer_cells = [f"{k} {fmt(len(qp) / t, 'poses/s')}" for k, t in ts.items() if k != "labkit"]
+    for name, obj in (("pinocchio", pin_fk), ("ur-analytic-ik", uik)):
+        if obj is None:
+            peer_cells.append(f"{name} {NOT_INSTALLED}")
+    fastest = min((t for k, t in ts.items() if k != "labkit"), default=None)
     rows.append(
         {
-            "case": "single ik call (8 solutions)",
-            "labkit": f"{best_time(lambda: lk.ik(T1), repeat=repeat, number=500) * 1e6:.0f} µs",
+            "case": f"fk, {len(qp):,} poses, one call per pose from a Python loop (all of them)",
+            "labkit": fmt(len(qp) / ts["labkit"], "poses/s"),
+            "peer": ", ".join(peer_cells),
+            "ratio": (
+                f"{ratio(fastest, ts['labkit'])} (fastest peer / labkit)" if fastest else "–"
+            ),
         }
     )
+
+    # --- single calls, back to back with the peers: fk, ik (all solutions), ik_nearest
+    q1 = np.array([0.3, -1.2, 1.1, -0.9, 1.4, 0.2])
+    q_ref = q1 + 0.05
+    T1 = lk.fk(q1)
+    fk_fns = {"labkit": lambda: lk.fk(q1)}
+    if uik is not None:
+        fk_fns["ur-analytic-ik"] = lambda: uik.forward_kinematics(*q1)
+    if pin_fk is not None:
+        fk_fns["pinocchio"] = lambda: pin_fk(q1)
+    if ets is not None:
+        fk_fns["rtb"] = lambda: ets.fkine(q1)
+    ts = dict(zip(fk_fns, best_times(*fk_fns.values(), repeat=repeat, number=2000), strict=True))
+    peers = {k: t for k, t in ts.items() if k != "labkit"}
+    for name, obj in (("ur-analytic-ik", uik), ("pinocchio", pin_fk), ("rtb", ets)):
+        if obj is None:
+            peers[name] = "not installed"
+    rows.append(_single_row("single fk call", ts["labkit"], peers, "ur-analytic-ik"))
+
+    for case, lab, peer in (
+        (
+            "single ik call (all solutions: labkit 8 slots, ur-analytic-ik its list)",
+            lambda: lk.ik(T1),
+            None if uik is None else (lambda: uik.inverse_kinematics(T1)),
+        ),
+        (
+            "single ik_nearest call (the solution nearest q_ref)",
+            lambda: lk.ik_nearest(T1, q_ref),
+            None if uik is None else (lambda: uik.inverse_kinematics_closest(T1, *q_ref)),
+        ),
+    ):
+        if peer is None:
+            t_lab = best_time(lab, repeat=repeat, number=500)
+            rows.append(
+                _single_row(case, t_lab, {"ur-analytic-ik": "not installed"}, "ur-analytic-ik")
+            )
+            continue
+        t_lab, t_peer = best_times(lab, peer, repeat=repeat, number=500)
+        rows.append(_single_row(case, t_lab, {"ur-analytic-ik": t_peer}, "ur-analytic-ik"))
+
+    # --- IK throughput, closed form against closed form: labkit batched (all 8 slots) against
+    # ur-analytic-ik (all solutions) one pose per call on the first n_loop of the same poses
+    for n in sizes:
+        T = lk.fk(rng.uniform(-np.pi, np.pi, (n, 6)))
+        row = {"case": f"batch ik (all solutions), {n:,} poses"}
+        if uik is not None:
+            Tl = T[: min(n, n_loop)]
+            with _peers.captured_fd1():
+                t_lab, t_peer = best_times(
+                    lambda T=T: lk.ik(T),
+                    lambda Tl=Tl: [uik.inverse_kinematics(x) for x in Tl],
+                    repeat=repeat if n < 1e6 else 2,
+                )
+            per_peer = t_peer / len(Tl)
+            row["peer"] = f"ur-analytic-ik, Python loop {fmt(1 / per_peer, 'poses/s')}" + (
+                f" (first {len(Tl):,} of these poses)" if len(Tl) < n else ""
+            )
+            row["ratio"] = ratio(per_peer, t_lab / n)
+        else:
+            t_lab = best_time(lambda T=T: lk.ik(T), repeat=repeat)
+            row["peer"] = f"ur-analytic-ik {NOT_INSTALLED}"
+        row["labkit"] = fmt(n / t_lab, "poses/s")
+        if n == sizes[-1]:
+            row["target"] = f">= {TARGETS['ik_batch_vs_uaik_loop']:.0f}x ur-analytic-ik loop"
+            if uik is not None:
+                row["met"] = per_peer / (t_lab / n) >= TARGETS["ik_batch_vs_uaik_loop"]
+        rows.append(row)
+
+    # --- numeric IK on its own: rtb ikine_LM (one solution) from a good guess, success checked
+    n_num = 50 if quick else 200
+    q_true = rng.uniform(-np.pi, np.pi, (n_num, 6))
+    q_guess = q_true + rng.uniform(-0.1, 0.1, q_true.shape)
+    Tn = lk.fk(q_true)
+
+    def lab_nearest():
+        return [lk.ik_nearest(Tn[i], q_guess[i], on_fail="nan") for i in range(n_num)]
+
+    lab_q = np.array(lab_nearest())
+    lab_ok = _reached(lab_q, Tn)
+    row = {
+        "case": f"numeric ik, {n_num} poses, one solution from a good guess "
+        "(truth + up to 0.1 rad per joint), one call per pose",
+        "labkit": f"ik_nearest {fmt(n_num / best_time(lab_nearest, repeat=3), 'poses/s')}, "
+        f"{lab_ok.mean():.0%} reached",
+    }
+    if ets is not None:
+        import spatialmath as sm
+
+        poses = [sm.SE3(T, check=False) for T in Tn]
+
+        def rtb_lm(tol=1e-14):
+            return [ets.ikine_LM(poses[i], q0=q_guess[i], tol=tol) for i in range(n_num)]
+
+        t_rtb, t_lab = best_times(rtb_lm, lab_nearest, repeat=3)
+        sols = rtb_lm()
+        flag = np.array([bool(s.success) for s in sols])
+        ok = _reached(np.array([s.q for s in sols]), Tn) & flag
+        ok_default = _reached(np.array([s.q for s in rtb_lm(tol=1e-6)]), Tn)
+        row["labkit"] = f"ik_nearest {fmt(n_num / t_lab, 'poses/s')}, {lab_ok.mean():.0%} reached"
+        row["peer"] = (
+            f"rtb ikine_LM (tol=1e-14) {fmt(n_num / t_rtb, 'poses/s')}, success {ok.mean():.0%} "
+            f"(converged flag and FK within 1e-6; at its default tol=1e-6: "
+            f"{ok_default.mean():.0%} within 1e-6)"
+        )
+        row["ratio"] = ratio(t_rtb, t_lab)
+    else:
+        row["peer"] = f"rtb {NOT_INSTALLED}"
+    rows.append(row)
 
     # --- Jacobian
     qj = rng.uniform(-np.pi, np.pi, (100_000, 6))
@@ -183,7 +256,17 @@ def run(quick: bool = False) -> list[dict]:
     return rows
 
 
-if __name__ == "__main__":
-    from ._table import markdown
+def _reached(q, T, tol=1e-6) -> np.ndarray:
+    """Which rows of ``q`` (n, 6) reach the poses ``T`` (n, 4, 4) to ``tol`` (m and -)."""
+    finite = np.isfinite(q).all(-1)
+    err = np.abs(lk.fk(np.where(finite[:, None], q, 0.0)) - T).max((-1, -2))
+    return finite & (err < tol)
 
-    print(markdown(run(), "kinematics"))
+
+if __name__ == "__main__":
+    import sys
+
+    from ._table import machine, markdown
+
+    print(machine() + "\n")
+    print(markdown(run(quick="--quick" in sys.argv), "kinematics"))

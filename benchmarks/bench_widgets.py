@@ -4,6 +4,8 @@ A slider move runs FK and the 8-branch IK for the pendant readout and the IK tab
 robot's mesh coordinates and replaces them in the ``go.FigureWidget`` (one batched update), and
 renders the two HTML snippets. The baseline is what a naive app does instead: build a whole new
 ``go.Figure`` for the new pose (``labkit.plots.robot_figure``) and convert it to a FigureWidget.
+The last row times the single-pose ``fk`` + ``ik`` inside a move, so a faster single-pose IK
+shows up as the same saving in the rows above.
 
 Run: ``python -m benchmarks.bench_widgets`` (markdown table) or via ``python -m benchmarks``.
 """
@@ -39,6 +41,12 @@ def run(quick: bool = False) -> list[dict]:
     def naive():
         go.FigureWidget(plots.robot_figure(poses[next(k) % 64]))
 
+    from labkit.kinematics import fk, ik
+
+    def ik_call():  # the single-pose IK each move makes (slider_state: fk, then ik)
+        q = poses[next(k) % 64]
+        ik(fk(q), q6_ref=q[5])
+
     repeat, number = (3, 5) if quick else (5, 20)
     rows = []
     baseline = 1000.0 * best_time(naive, repeat=repeat, number=max(2, number // 4))
@@ -48,6 +56,7 @@ def run(quick: bool = False) -> list[dict]:
         ("slider_state only (no widgets)", state_only),
     ):
         ms = 1000.0 * best_time(fn, repeat=repeat, number=number)
+        ms_state = ms  # the last case: slider_state only
         rows.append(
             {
                 "case": case,
@@ -58,6 +67,14 @@ def run(quick: bool = False) -> list[dict]:
                 "met": bool(ms <= TARGET_MS),
             }
         )
+    ms_ik = 1000.0 * best_time(ik_call, repeat=repeat, number=number)
+    rows.append(
+        {
+            "case": "of which: the move's fk + ik (all 8) of one pose",
+            "labkit": f"{ms_ik:.2f} ms",
+            "ratio": f"{ms_ik / ms_state:.0%} of slider_state",
+        }
+    )
     return rows
 
 

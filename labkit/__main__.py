@@ -16,6 +16,7 @@ import argparse
 import json
 import sys
 import warnings
+from dataclasses import fields
 
 import numpy as np
 
@@ -41,19 +42,22 @@ def _pm(v, s, scale=1e3, width=9, dec=3) -> str:
     )
 
 
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, float | np.floating):
-        x = float(x)
-        return x if np.isfinite(x) else None
-    return x
+def _fields_of(res, *skip: str) -> dict:
+    """The fields of result dataclass ``res`` but ``skip``, by name, in their order."""
+    return {f.name: getattr(res, f.name) for f in fields(res) if f.name not in skip}
+
+
+def _report(args, out: dict, lines: list[str], caught, stdout, stderr) -> int:
+    """Print a command's warnings to stderr, then ``out`` as JSON (``--json``) or the ``lines``."""
+    out["warnings"] = [str(w.message) for w in caught]
+    for w in out["warnings"]:
+        stderr.write(f"labkit: warning: {w}\n")
+    if args.json:  # JSON has no NaN: non-finite numbers are written as null
+        finite = lkio.jsonable(out, number=lambda v: v if np.isfinite(v) else None)
+        stdout.write(json.dumps(finite, ensure_ascii=False) + "\n")
+    else:
+        stdout.write("\n".join(lines) + "\n")
+    return 0
 
 
 def _load(path, procedure: str) -> lkio.Recording:
@@ -74,32 +78,12 @@ def _header(rec: lkio.Recording, what: str, n: int) -> str:
 
 def _tcp(rec: lkio.Recording, out: dict) -> list[str]:
     res = cal.tcp_position(rec.flange_poses())
-    fields = (
-        "tcp",
-        "point",
-        "residuals",
-        "residual_norms",
-        "rms",
-        "max",
-        "std_tcp",
-        "std_point",
-        "sigma",
-        "condition",
-        "min_rotation_deg",
-        "closest_poses",
-        "n_poses",
-    )
-    out.update({f: getattr(res, f) for f in fields})
+    metres = ("residuals", "residual_norms", "rms", "max", "std_tcp", "std_point", "sigma")
+    out.update(_fields_of(res, "cov"))
     out["units"] = {
         "tcp": "m (flange frame)",
         "point": "m (base frame)",
-        "residuals": "m",
-        "residual_norms": "m",
-        "rms": "m",
-        "max": "m",
-        "std_tcp": "m",
-        "std_point": "m",
-        "sigma": "m",
+        **dict.fromkeys(metres, "m"),
         "min_rotation_deg": "deg",
     }
     out["urscript"] = res.urscript()
@@ -135,17 +119,7 @@ def _plane(rec: lkio.Recording, out: dict) -> list[str]:
     if len(order) > 3:
         fit = cal.plane_fit(P[order])
         T = np.asarray(fit.T_base_plane)
-        for f in (
-            "residuals",
-            "rms",
-            "max",
-            "flatness",
-            "std_offset",
-            "std_tilt_deg",
-            "normal",
-            "centroid",
-        ):
-            out[f] = getattr(fit, f)
+        out.update(_fields_of(fit, "T_base_plane", "n_points"))  # the plane in use: below
         out["T_base_plane_3_points"] = T3
         lines.append(
             f"  least-squares plane through {len(order)} points (rows "
@@ -203,16 +177,11 @@ def _plane(rec: lkio.Recording, out: dict) -> list[str]:
     else:
         out["urscript"] = None
         lines.append("  no 'orientation' row: no TCP orientation to set")
+    metres = ("T_base_plane", "residuals", "rms", "max", "flatness", "std_offset")
     out["units"] = {
-        "T_base_plane": "m",
-        "plane_pose6": "m, rad",
-        "residuals": "m",
-        "rms": "m",
-        "max": "m",
-        "flatness": "m",
-        "std_offset": "m",
+        **dict.fromkeys(metres, "m"),
+        **dict.fromkeys(("plane_pose6", "tcp_pose6"), "m, rad"),
         "std_tilt_deg": "deg",
-        "tcp_pose6": "m, rad",
     }
     return lines
 
@@ -221,41 +190,18 @@ def _payload(rec: lkio.Recording, out: dict) -> list[str]:
     res = cal.payload(
         rec.flange_poses(), rec.wrenches(), wrench_frame=rec.wrench_frame, gravity=rec.gravity
     )
-    fields = (
-        "mass",
-        "cog",
-        "force_bias",
-        "torque_bias",
-        "residuals",
-        "std_mass",
-        "std_cog",
-        "std_force_bias",
-        "std_torque_bias",
-        "rms_force",
-        "rms_torque",
-        "condition_force",
-        "condition_torque",
-        "min_rotation_deg",
-        "closest_poses",
-        "gravity",
-        "n_poses",
-    )
-    out.update({f: getattr(res, f) for f in fields})
-    out["units"] = {
-        "mass": "kg",
+    units = {
+        **dict.fromkeys(("mass", "std_mass"), "kg"),
         "cog": "m (flange frame)",
-        "force_bias": "N",
-        "torque_bias": "N·m",
-        "residuals": "N, N·m (flange frame)",
-        "std_mass": "kg",
         "std_cog": "m",
-        "std_force_bias": "N",
-        "std_torque_bias": "N·m",
-        "rms_force": "N",
-        "rms_torque": "N·m",
+        **dict.fromkeys(("force_bias", "std_force_bias", "rms_force"), "N"),
+        **dict.fromkeys(("torque_bias", "std_torque_bias", "rms_torque"), "N·m"),
+        "residuals": "N, N·m (flange frame)",
         "gravity": "m/s²",
         "min_rotation_deg": "deg",
     }
+    out.update(_fields_of(res, "cov_cog"))
+    out["units"] = units
     out["urscript"] = res.urscript() if res.mass > 0 else None
     i, j = res.closest_poses
     lines = [
@@ -300,18 +246,11 @@ def _run_calibrate(args, stdout, stderr) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         lines = _CALIBRATIONS[args.procedure](rec, out)
-    out["warnings"] = [str(w.message) for w in caught]
     if rec.meta["simulated"]:
         out["ground_truth"] = dict(rec.meta["ground_truth"])
-    for w in out["warnings"]:
-        stderr.write(f"labkit: warning: {w}\n")
-    if args.json:
-        stdout.write(json.dumps(_jsonable(out), ensure_ascii=False) + "\n")
-    else:
-        if out.get("urscript"):
-            lines.append(f"URScript: {out['urscript']}")
-        stdout.write("\n".join(lines) + "\n")
-    return 0
+    if out.get("urscript"):
+        lines.append(f"URScript: {out['urscript']}")
+    return _report(args, out, lines, caught, stdout, stderr)
 
 
 def _add_calibrate(subparsers) -> None:
@@ -571,28 +510,21 @@ def _run_accuracy(args, stdout, stderr) -> int:
             tol = args.tol_mm if args.tol_mm is not None else 0.5
             out.update(kind="pendant_export", tol_mm=tol)
             lines = _accuracy_export(path, tol, calibration, out)
-    out["warnings"] = [str(w.message) for w in caught]
-    out["units"] = {
-        "mean": "m",
-        "rms": "m",
-        "p95": "m",
-        "max": "m",
-        "mean_xyz": "m",
-        "rms_xyz": "m",
-        "tol": "m",
-        "AP": "m",
-        "AP_xyz": "m",
-        "RP": "m",
-        "T_base_meas": "m",
-        "tol_mm": "mm",
-    }
-    for w in out["warnings"]:
-        stderr.write(f"labkit: warning: {w}\n")
-    if args.json:
-        stdout.write(json.dumps(_jsonable(out), ensure_ascii=False) + "\n")
-    else:
-        stdout.write("\n".join(lines) + "\n")
-    return 0
+    metres = (
+        "mean",
+        "rms",
+        "p95",
+        "max",
+        "mean_xyz",
+        "rms_xyz",
+        "tol",
+        "AP",
+        "AP_xyz",
+        "RP",
+        "T_base_meas",
+    )
+    out["units"] = {**dict.fromkeys(metres, "m"), "tol_mm": "mm"}
+    return _report(args, out, lines, caught, stdout, stderr)
 
 
 def _add_accuracy(subparsers) -> None:

@@ -837,7 +837,7 @@ def needle_pose(entry, target, s=1.0, *, roll=0.0, x_ref=(1.0, 0.0, 0.0)) -> np.
     >>> T[:3, 2], T[:3, 3]
     (array([ 0.,  0., -1.]), array([0., 0., 0.]))
     """
-    from .transforms import rot_z
+    from .transforms import rot_z, transform_from_rp
 
     en, tg = check_points(entry, "entry"), check_points(target, "target")
     sa = as_float_array(s, "s")
@@ -853,13 +853,7 @@ def needle_pose(entry, target, s=1.0, *, roll=0.0, x_ref=(1.0, 0.0, 0.0)) -> np.
     x = np.where(nx > 1e-6, x / np.where(nx > 0, nx, 1.0), alt / np.where(n_alt > 0, n_alt, 1.0))
     y = np.cross(z, x)
     R = np.stack([x, y, z], -1) @ rot_z(ro)
-    p = en + sa[..., None] * (tg - en)
-    batch = np.broadcast_shapes(R.shape[:-2], p.shape[:-1])
-    T = np.zeros(batch + (4, 4))
-    T[..., :3, :3] = R
-    T[..., :3, 3] = p
-    T[..., 3, 3] = 1.0
-    return T
+    return transform_from_rp(R, en + sa[..., None] * (tg - en))
 
 
 @dataclass(frozen=True, eq=False)
@@ -1172,6 +1166,8 @@ def compare_kinematics(
     Returns
     -------
     KinematicsComparison
+        Each model's miss per reading and its statistics, and the share of the nominal model's
+        error that the calibration explains.
 
     Examples
     --------

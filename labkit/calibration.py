@@ -147,6 +147,37 @@ def _closest_pair(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return 2.0 * np.arcsin(np.sqrt(np.clip((6.0 - 2.0 * best) / 8.0, 0.0, 1.0))), pair
 
 
+def _pose_count(R: np.ndarray, poses: str, more: str) -> int:
+    """N of the rotations ``R`` (..., N, 3, 3), refusing fewer than the 4 poses both fits need.
+
+    The message asks for ``poses`` and says how to add the missing ones (``more``).
+    """
+    n = R.shape[-3]
+    if n < 4:
+        raise ValueError(
+            f"flange_poses: expected at least 4 {poses}, got {n}; add {4 - n} more{more}"
+        )
+    return n
+
+
+def _distinct_poses(R: np.ndarray, min_angle: float, rule: str) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_closest_pair` of the poses' rotations, refusing a pair closer than ``min_angle``.
+
+    The message names the pair, its angle and ``rule``, the limit (``" (min_rotation_deg=5)"``).
+    """
+    ang, pair = _closest_pair(R)
+    batch = R.shape[:-3]
+    idx = _first_bad(ang < min_angle)
+    if idx is not None:
+        i, j = pair[idx] if batch else pair
+        raise ValueError(
+            f"flange_poses: poses {i} and {j} differ by only {np.rad2deg(ang[idx]):.2f}° in "
+            f"orientation{rule}{_where(batch, idx)}; replace one of them with a pose tilted by at "
+            f"least 30° from the others"
+        )
+    return ang, pair
+
+
 def _display(model: RobotModel) -> str:
     """'ur5e' -> 'UR5e' (how Universal Robots writes its model names)."""
     name = model.name.upper()
@@ -353,22 +384,10 @@ def tcp_position(
     min_rot = float(as_float_array(min_rotation_deg, "min_rotation_deg"))
     max_cond = check_positive(max_condition, "max_condition")
     R, p = _rotations_positions(flange_poses, "flange_poses")
-    n = R.shape[-3]
+    what = "poses touching the same point with different orientations"
+    n = _pose_count(R, what, ", each tilted by at least 30° from the others")
     batch = R.shape[:-3]
-    if n < 4:
-        raise ValueError(
-            f"flange_poses: expected at least 4 poses touching the same point with different "
-            f"orientations, got {n}; add {4 - n} more, each tilted by at least 30° from the others"
-        )
-    ang, pair = _closest_pair(R)
-    idx = _first_bad(ang < np.deg2rad(min_rot))
-    if idx is not None:
-        i, j = pair[idx] if batch else pair
-        raise ValueError(
-            f"flange_poses: poses {i} and {j} differ by only {np.rad2deg(ang[idx]):.2f}° in "
-            f"orientation (min_rotation_deg={min_rot:g}){_where(batch, idx)}; replace one of them "
-            f"with a pose tilted by at least 30° from the others"
-        )
+    ang, pair = _distinct_poses(R, np.deg2rad(min_rot), f" (min_rotation_deg={min_rot:g})")
 
     Rbar = R.mean(axis=-3)
     pbar = p.mean(axis=-2)
@@ -702,6 +721,8 @@ def tcp_pose(position, orientation=None) -> TCPPoseResult:
     Returns
     -------
     TCPPoseResult
+        ``pose6`` for ``set_tcp`` (the :meth:`~TCPPoseResult.urscript` line) and the position's
+        standard errors.
 
     Examples
     --------
@@ -916,24 +937,15 @@ def payload(
         raise ValueError(
             f"wrenches: expected shape {R.shape[:-2] + (6,)} (one wrench per pose), got {W.shape}"
         )
-    n = R.shape[-3]
+    what = "static poses (URScript estimate_payload needs 4)"
+    n = _pose_count(R, what, " with the tool pointing in clearly different directions")
     batch = R.shape[:-3]
-    if n < 4:
-        raise ValueError(
-            f"flange_poses: expected at least 4 static poses (URScript estimate_payload needs 4), "
-            f"got {n}; add {4 - n} more with the tool pointing in clearly different directions"
-        )
-    ang, pair = _closest_pair(R)
     limit = np.pi / (2 * n)
-    idx = _first_bad(ang < limit)
-    if idx is not None:
-        i, j = pair[idx] if batch else pair
-        raise ValueError(
-            f"flange_poses: poses {i} and {j} differ by only {np.rad2deg(ang[idx]):.2f}° in "
-            f"orientation, less than π/(2n) = {np.rad2deg(limit):.2f}° for n = {n} poses (the "
-            f"URScript estimate_payload rule){_where(batch, idx)}; replace one of them with a pose "
-            f"tilted by at least 30° from the others"
-        )
+    rule = (
+        f", less than π/(2n) = {np.rad2deg(limit):.2f}° for n = {n} poses (the URScript "
+        f"estimate_payload rule)"
+    )
+    ang, pair = _distinct_poses(R, limit, rule)
     Rt = np.swapaxes(R, -1, -2)
     f, tau = W[..., :3], W[..., 3:]
     if wrench_frame == "base":

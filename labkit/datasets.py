@@ -54,7 +54,7 @@ import numpy as np
 import pandas as pd
 
 from . import io as lkio
-from ._checks import as_float_array, check_points, check_positive
+from ._checks import as_float_array, check_points, check_positive, readonly
 from .kinematics import fk, ik_nearest
 from .robots import UR5E
 from .transforms import (
@@ -84,29 +84,43 @@ __all__ = [
     "REPEATABILITY_MM",
     "FT_FORCE_PRECISION_N",
     "FT_TORQUE_PRECISION_NM",
+    # chapter 6: accuracy sessions
+    "AccuracySession",
+    "accuracy_true_model",
+    "accuracy_factory_model",
+    "iso9283_poses",
+    "simulate_accuracy_session",
+    "write_accuracy_datasets",
+    "ACCURACY_FILES",
+    "ACCURACY_TRUE_DELTAS",
+    "ACCURACY_FACTORY_DELTAS",
+    "ACCURACY_TOLERANCE_MM",
+    "ACCURACY_KINDS",
+    "TRACKER_POSE",
+    "TRACKER_NOISE_MM",
+    "REPEAT_SIGMA_MM",
+    "FIDUCIALS",
+    "SHEET_POSE",
+    "SHEET_SHAPE",
+    "SHEET_PITCH",
+    "ISO_CUBE_CENTRE",
+    "ISO_CUBE_EDGE",
 ]
-
-
-def _ro(x) -> np.ndarray:
-    a = np.array(x, dtype=np.float64)
-    a.setflags(write=False)
-    return a
-
 
 #: ``data/`` of the source tree (where :func:`write_datasets` writes by default).
 DATA_DIR = lkio.DATA_DIR
 
 #: Home joints [rad]: flange tool-down at (-491.9, -133.3, 487.9) mm, the 2020 project's home TCP
 #: ``[-491.8, -133.3, 487.8]`` mm (original-code-inventory.md, path planning start point).
-HOME_Q = _ro([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0])
+HOME_Q = readonly([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0])
 
 #: Flange-to-TCP pose6 [m, rad] of the simulated tool (2020 project, Accuracy_Testing/modules.py).
-TRUE_TCP = _ro([-0.00152, 0.14978, 0.11279, 0.0, 0.0, np.pi])
+TRUE_TCP = readonly([-0.00152, 0.14978, 0.11279, 0.0, 0.0, np.pi])
 #: The fixed point the tool tip touches in TCP sessions, base frame [m] (chosen reachable).
-TRUE_POINT = _ro([-0.36, -0.16, 0.18])
+TRUE_POINT = readonly([-0.36, -0.16, 0.18])
 #: ``T_base_plane`` of the simulated table plane as pose6 [m, rad]: z pointing down into the table,
 #: tilted 0.5° and turned 10° about the vertical (chosen).
-TRUE_PLANE = _ro(
+TRUE_PLANE = readonly(
     pose6_from_transform(
         np.block(
             [
@@ -200,6 +214,35 @@ def _joints(T: np.ndarray) -> np.ndarray:
     return ik_nearest(T, HOME_Q, UR5E)
 
 
+def _session(
+    procedure,
+    T,
+    *,
+    truth,
+    noise,
+    call,
+    seed,
+    tcp_in_use=None,
+    wrenches=None,
+    wrench_frame=None,
+    labels=None,
+) -> Session:
+    """The Session of simulated flange poses ``T`` (N, 4, 4): pose6 and IK joints, read-only."""
+    return Session(
+        procedure=procedure,
+        flange_poses=readonly(pose6_from_transform(T)),
+        q=readonly(_joints(T)),
+        tcp_in_use=readonly(np.zeros(6) if tcp_in_use is None else tcp_in_use),
+        wrenches=None if wrenches is None else readonly(wrenches),
+        wrench_frame=wrench_frame,
+        labels=labels,
+        truth=types.MappingProxyType(truth),
+        noise=types.MappingProxyType(noise),
+        call=call,
+        seed=seed,
+    )
+
+
 def _tilted(azimuth, tilt, spin, R0) -> np.ndarray:
     """R = Rot(horizontal axis at ``azimuth``, ``tilt``) @ R0 @ Rz(``spin``), batched."""
     axis = np.stack([np.cos(azimuth), np.sin(azimuth), np.zeros_like(azimuth)], -1)
@@ -242,6 +285,7 @@ def simulate_tcp_session(
     Returns
     -------
     Session
+        ``procedure="tcp"``, flange poses and joints; ``truth`` holds ``tcp_m`` and ``point_m``.
 
     Examples
     --------
@@ -265,18 +309,11 @@ def simulate_tcp_session(
     T = np.tile(np.eye(4), (n, 1, 1))
     T[:, :3, :3] = R
     T[:, :3, 3] = p - R @ t + gen.normal(0.0, sigma, (n, 3))
-    return Session(
-        procedure="tcp",
-        flange_poses=_ro(pose6_from_transform(T)),
-        q=_ro(_joints(T)),
-        tcp_in_use=_ro(np.zeros(6)),
-        wrenches=None,
-        wrench_frame=None,
-        labels=None,
-        truth=types.MappingProxyType(
-            {"tcp_m": tuple(float(v) for v in t), "point_m": tuple(float(v) for v in p)}
-        ),
-        noise=types.MappingProxyType({"position_sigma_mm_per_axis": float(noise_mm)}),
+    return _session(
+        "tcp",
+        T,
+        truth={"tcp_m": tuple(float(v) for v in t), "point_m": tuple(float(v) for v in p)},
+        noise={"position_sigma_mm_per_axis": float(noise_mm)},
         call=_call(
             "simulate_tcp_session",
             n_poses=n,
@@ -358,27 +395,20 @@ def simulate_plane_session(
     T[m, :3, 3] = Tp[:3, 3] - 0.05 * Tp[:3, 2] - R_o @ Tt[:3, 3]
     T[:, :3, 3] += gen.normal(0.0, sigma, (m + 1, 3))
     labels = ("origin", "x_axis", "y_axis") + ("extra",) * int(n_extra) + ("orientation",)
-    return Session(
-        procedure="plane",
-        flange_poses=_ro(pose6_from_transform(T)),
-        q=_ro(_joints(T)),
-        tcp_in_use=_ro(in_use),
-        wrenches=None,
-        wrench_frame=None,
+    return _session(
+        "plane",
+        T,
+        tcp_in_use=in_use,
         labels=labels,
-        truth=types.MappingProxyType(
-            {
-                "T_base_plane_pose6": tuple(float(v) for v in np.round(np.asarray(plane), 12)),
-                "tcp_pose6": tuple(float(v) for v in np.round(np.asarray(tcp), 12)),
-                "points_m": [tuple(float(v) for v in np.round(p, 12)) for p in pts],
-            }
-        ),
-        noise=types.MappingProxyType(
-            {
-                "position_sigma_mm_per_axis": float(noise_mm),
-                "alignment_sigma_deg_per_axis": float(align_deg),
-            }
-        ),
+        truth={
+            "T_base_plane_pose6": tuple(float(v) for v in np.round(np.asarray(plane), 12)),
+            "tcp_pose6": tuple(float(v) for v in np.round(np.asarray(tcp), 12)),
+            "points_m": [tuple(float(v) for v in np.round(p, 12)) for p in pts],
+        },
+        noise={
+            "position_sigma_mm_per_axis": float(noise_mm),
+            "alignment_sigma_deg_per_axis": float(align_deg),
+        },
         call=_call(
             "simulate_plane_session",
             size_m=size_m,
@@ -494,30 +524,23 @@ def simulate_payload_session(
         w = np.concatenate(
             [np.einsum("nij,nj->ni", R, w[:, :3]), np.einsum("nij,nj->ni", R, w[:, 3:])], -1
         )
-    return Session(
-        procedure="payload",
-        flange_poses=_ro(pose6_from_transform(T)),
-        q=_ro(_joints(T)),
-        tcp_in_use=_ro(np.zeros(6)),
-        wrenches=_ro(w),
+    return _session(
+        "payload",
+        T,
+        wrenches=w,
         wrench_frame=wrench_frame,
-        labels=None,
-        truth=types.MappingProxyType(
-            {
-                "mass_kg": float(mass),
-                "cog_m": tuple(float(v) for v in cog),
-                "force_bias_N": tuple(float(v) for v in force_bias),
-                "torque_bias_Nm": tuple(float(v) for v in torque_bias),
-                "gravity_m_s2": float(gravity),
-            }
-        ),
-        noise=types.MappingProxyType(
-            {
-                "force_sigma_N_per_axis": float(force_noise_N),
-                "torque_sigma_Nm_per_axis": float(torque_noise_Nm),
-                "position_sigma_mm_per_axis": REPEATABILITY_MM,
-            }
-        ),
+        truth={
+            "mass_kg": float(mass),
+            "cog_m": tuple(float(v) for v in cog),
+            "force_bias_N": tuple(float(v) for v in force_bias),
+            "torque_bias_Nm": tuple(float(v) for v in torque_bias),
+            "gravity_m_s2": float(gravity),
+        },
+        noise={
+            "force_sigma_N_per_axis": float(force_noise_N),
+            "torque_sigma_Nm_per_axis": float(torque_noise_Nm),
+            "position_sigma_mm_per_axis": REPEATABILITY_MM,
+        },
         call=_call(
             "simulate_payload_session",
             n_poses=n,
@@ -723,6 +746,45 @@ def _res(column: str, kind: str = "pendant") -> str:
     return f"{lkio.written_resolution(column, kind):g}"
 
 
+def _sidecar_head(name: str, procedure: str, fmt: str, how: str, description: str) -> dict:
+    """The sidecar keys every simulated file starts with, in their order."""
+    return {
+        "labkit_sidecar": lkio.SIDECAR_VERSION,
+        "file": name,
+        "procedure": procedure,
+        "format": fmt,
+        "robot": "ur5e",
+        "date": (
+            "none: simulated (deterministic: the generator call writes it again, equal to "
+            "within the written resolution on any machine)"
+        ),
+        "recorded_how": "simulated: " + how,
+        "description": description,
+    }
+
+
+def _in_use(tcp_in_use) -> dict:
+    """Sidecar keys of the pendant's settings while recording: the TCP, no payload, gravity."""
+    return {
+        "tcp_in_use": [float(v) for v in np.round(tcp_in_use, 12)],
+        "payload_in_use": {"mass_kg": 0.0, "cog_m": [0.0, 0.0, 0.0]},
+        "gravity_m_s2": 9.82,
+    }
+
+
+def _generated(call: str, seeds, noise: Mapping) -> dict:
+    """Sidecar keys that say the file is simulated and how to write it again."""
+    return {
+        "simulated": True,
+        "generator": {
+            "call": call,
+            "regenerate": _REGENERATE,
+            "seed": seeds,
+            "noise_model": dict(noise),
+        },
+    }
+
+
 def _meta(name, fmt, session: Session, columns, call: str, description: str, seeds) -> dict:
     if session.procedure == "payload":
         wrench = (
@@ -752,47 +814,18 @@ def _meta(name, fmt, session: Session, columns, call: str, description: str, see
         )
     )
     return {
-        "labkit_sidecar": lkio.SIDECAR_VERSION,
-        "file": name,
-        "procedure": session.procedure,
-        "format": fmt,
-        "robot": "ur5e",
-        "date": (
-            "none: simulated (deterministic: the generator call writes it again, equal to "
-            "within the written resolution on any machine)"
-        ),
-        "recorded_how": "simulated: " + how,
-        "description": description,
+        **_sidecar_head(name, session.procedure, fmt, how, description),
         "frames": frames,
         "units": _units(columns),
         "resolution": _resolution(columns, fmt),
-        "tcp_in_use": [float(v) for v in np.round(session.tcp_in_use, 12)],
-        "payload_in_use": {"mass_kg": 0.0, "cog_m": [0.0, 0.0, 0.0]},
-        "gravity_m_s2": 9.82,
-        "simulated": True,
-        "generator": {
-            "call": call,
-            "regenerate": _REGENERATE,
-            "seed": seeds,
-            "noise_model": dict(session.noise),
-        },
+        **_in_use(session.tcp_in_use),
+        **_generated(call, seeds, session.noise),
         "ground_truth": dict(session.truth),
     }
 
 
 def write_calibration_datasets(directory=DATA_DIR) -> list[Path]:
-    """Write every file of :data:`DATA_FILES` (CSV + JSON sidecar) into ``directory``.
-
-    Parameters
-    ----------
-    directory : str or Path, optional
-        Target folder (created if missing); default the source tree's ``data/``.
-
-    Returns
-    -------
-    list of Path
-        The CSV files written.
-    """
+    """The calibration sessions of :func:`write_datasets`: the files of :data:`DATA_FILES`."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     written = []
@@ -881,7 +914,7 @@ ACCURACY_FACTORY_DELTAS = types.MappingProxyType(
 )
 #: ``T_base_meas`` of the simulated laser tracker as pose6 [m, rad] (chosen): on the floor 2.4 m
 #: in front of the robot, its frame turned 140° about the vertical and levelled to within 0.2°.
-TRACKER_POSE = _ro(
+TRACKER_POSE = readonly(
     pose6_from_transform(
         np.block(
             [
@@ -906,7 +939,7 @@ REPEAT_SIGMA_MM = REPEATABILITY_MM / (2 * np.sqrt(2 / np.pi) + 3 * np.sqrt(3 - 8
 #: Design positions of six fiducial nests around the robot's mounting plate, two of them on 100 mm
 #: posts, base frame [m] (chosen); measuring them registers the tracker without using the robot's
 #: kinematics.
-FIDUCIALS = _ro(
+FIDUCIALS = readonly(
     [
         [-0.3, -0.3, 0.0],
         [0.3, -0.3, 0.0],
@@ -918,13 +951,13 @@ FIDUCIALS = _ro(
 )
 #: ``T_base_sheet`` of the graph sheet as pose6 [m, rad] (chosen): on the table 20 mm above the
 #: base plane, turned 5° about the vertical; grid point (0, 0) at its origin.
-SHEET_POSE = _ro([-0.57, -0.22, 0.02, 0.0, 0.0, np.deg2rad(5.0)])
+SHEET_POSE = readonly([-0.57, -0.22, 0.02, 0.0, 0.0, np.deg2rad(5.0)])
 #: Grid of the graph sheet: (rows, columns) and pitch [m].
 SHEET_SHAPE = (6, 8)
 SHEET_PITCH = 0.025
 #: ISO 9283 test cube of the repeat session: centre [m] and edge [m] (chosen, in the part of the
 #: workspace the needle work uses).
-ISO_CUBE_CENTRE = _ro([-0.45, -0.15, 0.15])
+ISO_CUBE_CENTRE = readonly([-0.45, -0.15, 0.15])
 ISO_CUBE_EDGE = 0.2
 #: The report's accuracy requirement [mm] (work report, section 9.2).
 ACCURACY_TOLERANCE_MM = 0.5
@@ -934,35 +967,6 @@ _COMMANDED = {
     "did)",
     "movel": "poses sent with movel: the controller's own IK on its calibrated model",
 }
-
-__all__ += [
-    "AccuracySession",
-    "accuracy_true_model",
-    "accuracy_factory_model",
-    "iso9283_poses",
-    "simulate_accuracy_session",
-    "write_accuracy_datasets",
-    "ACCURACY_FILES",
-    "ACCURACY_TRUE_DELTAS",
-    "ACCURACY_FACTORY_DELTAS",
-    "ACCURACY_TOLERANCE_MM",
-    "ACCURACY_KINDS",
-    "TRACKER_POSE",
-    "TRACKER_NOISE_MM",
-    "REPEAT_SIGMA_MM",
-    "FIDUCIALS",
-    "SHEET_POSE",
-    "SHEET_SHAPE",
-    "SHEET_PITCH",
-    "ISO_CUBE_CENTRE",
-    "ISO_CUBE_EDGE",
-]
-
-
-def _ro_int(x) -> np.ndarray:
-    a = np.array(x, dtype=np.int64)
-    a.setflags(write=False)
-    return a
 
 
 def accuracy_true_model(deltas=ACCURACY_TRUE_DELTAS):
@@ -1108,6 +1112,7 @@ def simulate_accuracy_session(
     Returns
     -------
     AccuracySession
+        The fiducial rows first, then one row per stop of the robot.
 
     Examples
     --------
@@ -1197,13 +1202,13 @@ def simulate_accuracy_session(
         kwargs["n_cycles"] = int(n_cycles)
     return AccuracySession(
         kind=("fiducial",) * nf + (session,) * m,
-        point=_ro_int(np.concatenate([np.arange(1, nf + 1), point])),
-        cycle=_ro_int(np.concatenate([np.ones(nf, dtype=int), cycle])),
-        cmd_poses=_ro(cmd),
-        q=_ro(np.concatenate([nan6, q])),
-        tcp_poses=_ro(np.concatenate([nan6, pose6_from_transform(reported)])),
-        p_meas=_ro(p_meas),
-        p_true=_ro(p_true),
+        point=readonly(np.concatenate([np.arange(1, nf + 1), point]), dtype=np.int64),
+        cycle=readonly(np.concatenate([np.ones(nf, dtype=int), cycle]), dtype=np.int64),
+        cmd_poses=readonly(cmd),
+        q=readonly(np.concatenate([nan6, q])),
+        tcp_poses=readonly(np.concatenate([nan6, pose6_from_transform(reported)])),
+        p_meas=readonly(p_meas),
+        p_true=readonly(p_true),
         commanded=commanded,
         meta=types.MappingProxyType(meta),
         noise=types.MappingProxyType(noise),
@@ -1269,22 +1274,13 @@ def _accuracy_meta(name: str, s: AccuracySession, columns, description: str, see
         c: _ACCURACY_UNITS[c] if c in _ACCURACY_UNITS else suffix[c.rsplit("_", 1)[-1]]
         for c in columns
     }
+    how = (
+        "commanded TCP pose, the controller's reported TCP pose and joints in pendant units (mm, "
+        "rotation vector rad, deg), and a laser tracker's measurement of the tool tip (mm, "
+        "tracker frame); " + s.meta["commanded_with"]
+    )
     meta = {
-        "labkit_sidecar": lkio.SIDECAR_VERSION,
-        "file": name,
-        "procedure": "accuracy",
-        "format": "pendant",
-        "robot": "ur5e",
-        "date": (
-            "none: simulated (deterministic: the generator call writes it again, equal to "
-            "within the written resolution on any machine)"
-        ),
-        "recorded_how": (
-            "simulated: commanded TCP pose, the controller's reported TCP pose and "
-            "joints in pendant units (mm, rotation vector rad, deg), and a laser "
-            "tracker's measurement of the tool tip (mm, tracker frame); " + s.meta["commanded_with"]
-        ),
-        "description": description,
+        **_sidecar_head(name, "accuracy", "pendant", how, description),
         "device": "laser tracker (simulated), frame 'meas'",
         "frames": {
             "cmd": "base -> tcp (commanded)",
@@ -1293,19 +1289,11 @@ def _accuracy_meta(name: str, s: AccuracySession, columns, description: str, see
         },
         "units": units,
         "resolution": _resolution(columns, "accuracy"),
-        "tcp_in_use": [float(v) for v in np.round(TRUE_TCP, 12)],
-        "payload_in_use": {"mass_kg": 0.0, "cog_m": [0.0, 0.0, 0.0]},
-        "gravity_m_s2": 9.82,
+        **_in_use(TRUE_TCP),
         "tolerance_mm": ACCURACY_TOLERANCE_MM,
         "commanded_with": s.meta["commanded_with"],
         "robot_calibration": dict(s.meta["robot_calibration"]),
-        "simulated": True,
-        "generator": {
-            "call": s.call,
-            "regenerate": _REGENERATE,
-            "seed": seed,
-            "noise_model": dict(s.noise),
-        },
+        **_generated(s.call, seed, s.noise),
     }
     for key in ("sheet", "iso9283"):
         if key in s.meta:
@@ -1315,17 +1303,7 @@ def _accuracy_meta(name: str, s: AccuracySession, columns, description: str, see
 
 
 def write_accuracy_datasets(directory=DATA_DIR) -> list[Path]:
-    """Write the sessions of :data:`ACCURACY_FILES` (CSV + JSON sidecar) into ``directory``.
-
-    Parameters
-    ----------
-    directory : str or Path, optional
-
-    Returns
-    -------
-    list of Path
-        The CSV files written.
-    """
+    """The accuracy sessions of :func:`write_datasets`: the files of :data:`ACCURACY_FILES`."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     written = []
@@ -1340,6 +1318,9 @@ def write_accuracy_datasets(directory=DATA_DIR) -> list[Path]:
 def write_datasets(directory=DATA_DIR) -> list[Path]:
     """Write every file of :data:`DATA_FILES` and :data:`ACCURACY_FILES` into ``directory``.
 
+    :func:`write_calibration_datasets` and :func:`write_accuracy_datasets` write the two parts
+    (same argument and result).
+
     Parameters
     ----------
     directory : str or Path, optional
@@ -1348,7 +1329,7 @@ def write_datasets(directory=DATA_DIR) -> list[Path]:
     Returns
     -------
     list of Path
-        The CSV files written.
+        The CSV files written (each with its JSON sidecar beside it).
     """
     return write_calibration_datasets(directory) + write_accuracy_datasets(directory)
 

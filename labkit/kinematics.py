@@ -39,11 +39,11 @@ The labels are signs of geometric quantities of a configuration (:func:`branch`)
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kinematics_single as _single
 from . import _threads
 from ._checks import check_joints, check_transforms, check_vectors
 from .robots import UR5E, RobotModel, get_model
@@ -225,41 +225,6 @@ def _dh_frames(theta: np.ndarray, m: RobotModel) -> np.ndarray:
     return F
 
 
-def _fk_single(q: np.ndarray, m: RobotModel) -> np.ndarray:
-    """The closed form of :func:`_ur_axes` for one configuration, in scalar arithmetic.
-
-    A single pose costs a few microseconds this way instead of ~40 µs of array overhead.
-    """
-    t1, t2, t3, t4, t5, t6 = (q + m.theta_offset).tolist()
-    d1, _, _, d4, d5, d6 = m.d.tolist()
-    _, a2, a3, _, _, _ = m.a.tolist()
-    cos, sin = math.cos, math.sin
-    c1, s1, c5, s5, c6, s6 = cos(t1), sin(t1), cos(t5), sin(t5), cos(t6), sin(t6)
-    c2, s2, c23, s23 = cos(t2), sin(t2), cos(t2 + t3), sin(t2 + t3)
-    c234, s234 = cos(t2 + t3 + t4), sin(t2 + t3 + t4)
-    x4 = (c234 * c1, c234 * s1, s234)
-    z4 = (s234 * c1, s234 * s1, -c234)
-    z1 = (s1, -c1, 0.0)
-    x5 = [c5 * x4[i] + s5 * z1[i] for i in range(3)]
-    z5 = [c5 * z1[i] - s5 * x4[i] for i in range(3)]
-    x6 = [c6 * x5[i] - s6 * z4[i] for i in range(3)]
-    y6 = [-s6 * x5[i] - c6 * z4[i] for i in range(3)]
-    r = a2 * c2 + a3 * c23 + d5 * s234
-    p = (
-        r * c1 + d4 * s1 + d6 * z5[0],
-        r * s1 - d4 * c1 + d6 * z5[1],
-        d1 + a2 * s2 + a3 * s23 - d5 * c234 + d6 * z5[2],
-    )
-    return np.array(
-        [
-            [x6[0], y6[0], z5[0], p[0]],
-            [x6[1], y6[1], z5[1], p[1]],
-            [x6[2], y6[2], z5[2], p[2]],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
-
-
 def _fk_flange(q2d: np.ndarray, m: RobotModel) -> np.ndarray:
     n = q2d.shape[0]
     T = np.empty((n, 4, 4))
@@ -310,11 +275,12 @@ def fk(q, model: RobotModel | str = UR5E, *, tcp=None) -> np.ndarray:
     (10, 4, 4)
     """
     m = _model(model)
+    if m.ur_structure:  # one (6,) vector: plain floats (labkit._kinematics_single)
+        T = _single.fk(q, m)
+        if T is not None:
+            return T if tcp is None else T @ tcp_transform(tcp)
     qa = check_joints(q, "q")
     Ttcp = tcp_transform(tcp)
-    if qa.ndim == 1 and m.ur_structure:
-        T = _fk_single(qa, m)
-        return T if Ttcp is None else T @ Ttcp
     T = _fk_flange(qa.reshape(-1, 6), m).reshape(qa.shape[:-1] + (4, 4))
     return T if Ttcp is None else T @ Ttcp
 
@@ -392,11 +358,9 @@ def jacobian(q, model: RobotModel | str = UR5E, *, tcp=None) -> np.ndarray:
 
     Parameters
     ----------
-    q : array_like, shape (..., 6)
-        Joint angles [rad].
-    model : RobotModel or str, optional
-    tcp : array_like, shape (6,) or (4, 4), optional
-        Flange-to-TCP offset; the linear rows then refer to the TCP point.
+    q, model, tcp
+        Joint angles, shape (..., 6) [rad], the arm model and the flange-to-TCP offset, as in
+        :func:`fk`; with a TCP the linear rows refer to the TCP point.
 
     Returns
     -------
@@ -416,6 +380,12 @@ def jacobian(q, model: RobotModel | str = UR5E, *, tcp=None) -> np.ndarray:
     >>> jacobian(np.zeros((2, 3, 6))).shape
     (2, 3, 6, 6)
     """
+    if tcp is None:
+        m = _model(model)
+        if m.ur_structure:  # one (6,) vector: plain floats (labkit._kinematics_single)
+            J = _single.jacobian(q, m)
+            if J is not None:
+                return J
     F = joint_frames(q, model)
     Ttcp = tcp_transform(tcp)
     p = F[..., 6, :3, 3] if Ttcp is None else (F[..., 6, :, :] @ Ttcp)[..., :3, 3]
@@ -764,6 +734,10 @@ def ik(T, model: RobotModel | str = UR5E, *, tcp=None, q6_ref=0.0, tol: float = 
     True
     """
     m = _model(model)
+    if m.ur_structure:  # one pose: plain floats (labkit._kinematics_single)
+        one = _single.ik(T, m, tcp, q6_ref, tol)
+        if one is not None:
+            return IKResult(q=one[0], valid=one[1])
     Ta = check_transforms(T, "T")
     Ttcp = tcp_transform(tcp)
     if Ttcp is not None:
@@ -852,6 +826,10 @@ def ik_nearest(T, q_ref, model: RobotModel | str = UR5E, *, tcp=None, on_fail: s
     if on_fail not in ("raise", "nan"):
         raise ValueError(f"on_fail: expected 'raise' or 'nan', got {on_fail!r}")
     m = _model(model)
+    if m.ur_structure:  # one pose and one q_ref: plain floats (labkit._kinematics_single)
+        q = _single.ik_nearest(T, q_ref, m, tcp)
+        if q is not None:
+            return q
     qr = check_joints(q_ref, "q_ref")
     Ta = check_transforms(T, "T")
     try:

@@ -38,7 +38,7 @@ from ._checks import (
 from .kinematics import branch, fk, ik, tcp_transform
 from .robots import UR5E, RobotModel, get_model
 from .singularity import gauges, singular_tolerances
-from .transforms import rotvec_from_matrix, slerp
+from .transforms import rotvec_from_matrix, slerp, transform_from_rp
 
 __all__ = [
     "arc_direction",
@@ -53,6 +53,7 @@ __all__ = [
     "describe_closest",
     "joint_trajectory",
     "cartesian_line",
+    "trapezoid_profile",
     "ArcSearch",
     "search_arc",
     "QUINTIC_PEAK",
@@ -235,12 +236,7 @@ def arc_poses(T_start, T_goal, h, angle=0.0, *, n: int = 17, t=None) -> np.ndarr
     T1 = check_transforms(check_shape(T_goal, "T_goal", (4, 4)), "T_goal")
     P = sine_arc(T0[:3, 3], T1[:3, 3], h, angle, n=n, t=t)
     tt = np.linspace(0.0, np.pi, P.shape[-2]) if t is None else as_float_array(t, "t")
-    R = slerp(T0[:3, :3], T1[:3, :3], tt / np.pi)
-    out = np.zeros(P.shape[:-1] + (4, 4))
-    out[..., :3, :3] = R
-    out[..., :3, 3] = P
-    out[..., 3, 3] = 1.0
-    return out
+    return transform_from_rp(slerp(T0[:3, :3], T1[:3, :3], tt / np.pi), P, check=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -768,6 +764,7 @@ def joint_trajectory(
     Returns
     -------
     JointTrajectory
+        Samples at most ``dt`` apart, through every (distinct) waypoint.
 
     Examples
     --------
@@ -844,23 +841,80 @@ def joint_trajectory(
     return _annotate_clearance(traj, q, obstacles, m, Ttcp, allow)
 
 
-def _trap(dist: float, v: float, a: float):
-    """Duration and fraction function of a trapezoidal (or triangular) speed profile."""
-    if dist <= 0:
-        return 0.0, lambda t: np.ones_like(t)
-    if dist >= v * v / a:
-        T, vp = dist / v + v / a, v
+def trapezoid_profile(dist: float, v: float, a: float, *, duration: float | None = None):
+    r"""Duration and progress of a symmetric trapezoidal (or triangular) speed profile.
+
+    Used for straight TCP lines (:func:`cartesian_line`) and for every move of a URScript dry
+    run (:func:`labkit.urscript.dry_run`), as the controller times them.
+
+    Parameters
+    ----------
+    dist : float
+        Path length [m] (or angle [rad]), >= 0.
+    v, a : float
+        Peak speed and acceleration, > 0, in the units of ``dist`` per s and per s².
+    duration : float, optional
+        Stretch the profile to this duration [s] (a move's ``t``): the same acceleration with a
+        lower peak speed, or, when even a triangle at ``a`` cannot cover ``dist`` in time, a
+        triangle with a larger acceleration. Default: as fast as ``v`` and ``a`` allow.
+
+    Returns
+    -------
+    T : float
+        Duration [s] (0 for ``dist = 0`` without ``duration``).
+    frac : callable
+        ``frac(t)``: the fraction of ``dist`` covered at times ``t`` [s], array_like -> ndarray
+        in [0, 1] (all ones when there is nothing to cover).
+
+    Notes
+    -----
+    With acceleration :math:`a`, peak speed :math:`v_p` and ramp time :math:`t_a = v_p / a`:
+
+    .. math:: s(t) = \begin{cases} a t^2 / 2 & t < t_a \\
+              a t_a^2 / 2 + v_p (t - t_a) & t \le T - t_a \\
+              d - a (T - t)^2 / 2 & \text{else} \end{cases}
+
+    Speed-limited: :math:`T = d / v + v / a` when :math:`d \ge v^2 / a`, else the triangle
+    :math:`T = 2 \sqrt{d / a}`. With a duration: :math:`v_p` solves
+    :math:`v_p^2 / a - v_p T + d = 0`.
+
+    Examples
+    --------
+    >>> T, frac = trapezoid_profile(0.5, 0.25, 1.2)
+    >>> round(T, 4), frac([0.0, T / 2, T]).round(3).tolist()
+    (2.2083, [0.0, 0.5, 1.0])
+    >>> T, frac = trapezoid_profile(0.5, 0.25, 1.2, duration=4.0)
+    >>> T, round(float(frac(2.0)), 3)
+    (4.0, 0.5)
+    """
+    if duration is None:
+        if dist <= 0:
+            return 0.0, lambda t: np.ones_like(t)
+        if dist >= v * v / a:
+            T, vp = dist / v + v / a, v
+        else:
+            T = 2.0 * math.sqrt(dist / a)
+            vp = a * T / 2
+        acc = a
     else:
-        T = 2.0 * math.sqrt(dist / a)
-        vp = a * T / 2
-    ta = vp / a
+        T = duration
+        if dist <= 0 or T <= 0:
+            return T, lambda t: np.ones_like(t)
+        # peak speed that covers dist in T with acceleration a: vp^2/a - vp T + dist = 0
+        disc = (a * T) ** 2 - 4 * a * dist
+        vp = (a * T - math.sqrt(disc)) / 2 if disc >= 0 else 2 * dist / T
+        acc = a if disc >= 0 else 4 * dist / T**2
+        vp = min(vp, 2 * dist / T) if disc >= 0 else vp
+    ta = vp / acc
 
     def frac(t):
         t = np.clip(t, 0.0, T)
         s = np.where(
             t < ta,
-            0.5 * a * t**2,
-            np.where(t <= T - ta, 0.5 * a * ta**2 + vp * (t - ta), dist - 0.5 * a * (T - t) ** 2),
+            0.5 * acc * t**2,
+            np.where(
+                t <= T - ta, 0.5 * acc * ta**2 + vp * (t - ta), dist - 0.5 * acc * (T - t) ** 2
+            ),
         )
         return np.clip(s / dist, 0.0, 1.0)
 
@@ -893,7 +947,7 @@ def cartesian_line(
     Parameters
     ----------
     q_start : array_like, shape (6,)
-        Joints at the start [rad].
+        Joints at the start of the line [rad]; the IK keeps their branch.
     T_goal : array_like, shape (4, 4)
         Goal ``T_base_tcp`` (``T_base_flange`` without ``tcp``).
     model : RobotModel or str, optional
@@ -936,15 +990,14 @@ def cartesian_line(
     length = float(np.linalg.norm(p1 - p0))
     rot = float(np.linalg.norm(rotvec_from_matrix(T0[:3, :3].T @ T1[:3, :3])))
     dist = length if length > 1e-9 else rot
-    T, frac = _trap(dist, v, a)
+    T, frac = trapezoid_profile(dist, v, a)
     if T <= 0:
         raise ValueError("T_goal: equals the start pose; nothing to move")
     t = np.linspace(0.0, T, max(2, int(math.ceil(T / dt - 1e-9)) + 1))
     s = frac(t)
-    P = np.empty((len(t), 4, 4))
-    P[:] = np.eye(4)
-    P[:, :3, 3] = p0 + s[:, None] * (p1 - p0)
-    P[:, :3, :3] = slerp(T0[:3, :3], T1[:3, :3], s)
+    P = transform_from_rp(
+        slerp(T0[:3, :3], T1[:3, :3], s), p0 + s[:, None] * (p1 - p0), check=False
+    )
     P[-1] = T1
     q = ik_along_path(P, q0, m, tcp=Ttcp)
     q[0] = q0
@@ -1158,6 +1211,8 @@ def search_arc(
     Returns
     -------
     ArcSearch
+        The chosen arc, densely sampled, or a ``message`` saying what blocks every candidate;
+        ``grid_*`` show the screen of the whole candidate grid.
 
     Examples
     --------
@@ -1260,10 +1315,7 @@ def search_arc(
         """Joints (k, len(tt), 6) along the arcs (hs[i], angs[i]) at parameters tt."""
         P = sine_arc(p_a, p_b, hs, angs, t=tt)
         Rs = R if tt is t else slerp(T0[:3, :3], T1[:3, :3], tt / np.pi)
-        Tp = np.empty(P.shape[:-1] + (4, 4))
-        Tp[..., :3, :3] = Rs
-        Tp[..., :3, 3] = P
-        Tp[..., 3, :] = (0.0, 0.0, 0.0, 1.0)
+        Tp = transform_from_rp(Rs, P, check=False)
         q = np.empty(P.shape[:-1] + (6,))
         q[..., 0, :] = q0
         q[..., 1:, :] = ik_along_path(Tp[..., 1:, :, :], q0, m, tcp=Ttcp)

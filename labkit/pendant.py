@@ -88,13 +88,13 @@ def format_pendant_pose(T) -> str:
 
     Returns
     -------
-    str
+    line : str
+        ``"X … mm  Y … mm  Z … mm  RX …  RY …  RZ … rad"`` with the pendant's rounding.
 
     Examples
     --------
-    >>> from labkit.kinematics import fk
-    >>> print(format_pendant_pose(fk(np.zeros(6))))
-    X -817.20 mm  Y -232.90 mm  Z 62.80 mm  RX 1.5708  RY 0.0000  RZ 0.0000 rad
+    >>> print(format_pendant_pose(np.diag([1.0, -1.0, -1.0, 1.0])))  # tool down at the origin
+    X 0.00 mm  Y 0.00 mm  Z 0.00 mm  RX 3.1416  RY 0.0000  RZ 0.0000 rad
     """
     Tm = check_transforms(T, "T")
     if Tm.shape != (4, 4):

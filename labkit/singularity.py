@@ -55,6 +55,7 @@ from ._checks import (
 )
 from .kinematics import jacobian, joint_frames, tcp_transform
 from .robots import UR5E, RobotModel, get_model
+from .transforms import transform_from_rp
 
 __all__ = [
     "KINDS",
@@ -617,9 +618,8 @@ def vector_parallel(
 
     Parameters
     ----------
-    q : array_like, shape (..., 6)
-        Joint angles [rad].
-    model : RobotModel or str, optional
+    q, model
+        Joint angles, shape (..., 6) [rad], and the arm model, as in :func:`gauges`.
     tol : float, optional
         Threshold on the wrist and elbow cross-product norms (original: 0.2).
     tol_plane : float, optional
@@ -831,11 +831,9 @@ def manipulability_ellipsoids(q, model: RobotModel | str = UR5E, *, tcp=None) ->
 
     Parameters
     ----------
-    q : array_like, shape (..., 6)
-        Joint angles [rad].
-    model : RobotModel or str, optional
-    tcp : array_like, shape (6,) or (4, 4), optional
-        Flange-to-TCP offset; the ellipsoids then describe the TCP point.
+    q, model, tcp
+        As in :func:`labkit.kinematics.jacobian`; with a TCP the ellipsoids describe the TCP
+        point.
 
     Returns
     -------
@@ -1036,12 +1034,8 @@ def manipulability_map(
     tols = _tolerances(tol_elbow, tol_wrist, tol_shoulder_m)
     Ttcp = tcp_transform(tcp)
     ny, nx = ys.size, xs.size
-    T = np.empty((ny, nx, 4, 4))
-    T[:] = np.eye(4)
-    T[..., :3, :3] = Rm
-    T[..., 0, 3] = xs[None, :]
-    T[..., 1, 3] = ys[:, None]
-    T[..., 2, 3] = zf
+    p_grid = np.stack(np.broadcast_arrays(xs[None, :], ys[:, None], zf), axis=-1)  # (ny, nx, 3)
+    T = transform_from_rp(Rm, p_grid, check=False)
     res = ik(T, m, tcp=Ttcp)
     Q = np.where(res.valid[..., None], res.q, 0.0)
     if slot is None:

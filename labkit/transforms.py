@@ -99,10 +99,12 @@ def quat_xyzw_from_matrix(R) -> np.ndarray:
     Parameters
     ----------
     R : array_like, shape (..., 3, 3)
+        Rotation matrices.
 
     Returns
     -------
     quat : ndarray, shape (..., 4)
+        Scalar-last (x, y, z, w), unit length, ``w >= 0`` (one quaternion per rotation).
 
     Examples
     --------
@@ -117,49 +119,26 @@ def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
     m00, m11, m22 = R[..., 0, 0], R[..., 1, 1], R[..., 2, 2]
     tr = m00 + m11 + m22
     cand = np.stack([tr, m00, m11, m22], -1)
-    k = np.argmax(cand, axis=-1)
-    # four candidate formulas, each well conditioned when its pivot is the largest
-    s0 = np.sqrt(np.maximum(1.0 + tr, 1e-300)) * 2.0
-    q0 = np.stack(
-        [
-            (R[..., 2, 1] - R[..., 1, 2]) / s0,
-            (R[..., 0, 2] - R[..., 2, 0]) / s0,
-            (R[..., 1, 0] - R[..., 0, 1]) / s0,
-            0.25 * s0,
-        ],
-        -1,
-    )
-    s1 = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 1e-300)) * 2.0
-    q1 = np.stack(
-        [
-            0.25 * s1,
-            (R[..., 0, 1] + R[..., 1, 0]) / s1,
-            (R[..., 0, 2] + R[..., 2, 0]) / s1,
-            (R[..., 2, 1] - R[..., 1, 2]) / s1,
-        ],
-        -1,
-    )
-    s2 = np.sqrt(np.maximum(1.0 + m11 - m00 - m22, 1e-300)) * 2.0
-    q2 = np.stack(
-        [
-            (R[..., 0, 1] + R[..., 1, 0]) / s2,
-            0.25 * s2,
-            (R[..., 1, 2] + R[..., 2, 1]) / s2,
-            (R[..., 0, 2] - R[..., 2, 0]) / s2,
-        ],
-        -1,
-    )
-    s3 = np.sqrt(np.maximum(1.0 + m22 - m00 - m11, 1e-300)) * 2.0
-    q3 = np.stack(
-        [
-            (R[..., 0, 2] + R[..., 2, 0]) / s3,
-            (R[..., 1, 2] + R[..., 2, 1]) / s3,
-            0.25 * s3,
-            (R[..., 1, 0] - R[..., 0, 1]) / s3,
-        ],
-        -1,
-    )
-    q = np.choose(k[..., None], [q0, q1, q2, q3])
+    k_max = np.argmax(cand, axis=-1)
+    # four candidate formulas, each well conditioned when its pivot is the largest: the trace,
+    # or the diagonal entry i; (i, j, k) runs over the axes in cyclic order (not over the batch)
+    cyclic = [(i, (i + 1) % 3, (i + 2) % 3) for i in range(3)]
+    s = np.sqrt(np.maximum(1.0 + tr, 1e-300)) * 2.0
+    q = np.empty(R.shape[:-2] + (4,))
+    for i, j, k in cyclic:
+        q[..., i] = (R[..., k, j] - R[..., j, k]) / s
+    q[..., 3] = 0.25 * s
+    cands = [q]
+    for i, j, k in cyclic:
+        lo, hi = min(j, k), max(j, k)
+        s = np.sqrt(np.maximum(1.0 + R[..., i, i] - R[..., lo, lo] - R[..., hi, hi], 1e-300)) * 2.0
+        q = np.empty(R.shape[:-2] + (4,))
+        q[..., i] = 0.25 * s
+        q[..., j] = (R[..., i, j] + R[..., j, i]) / s
+        q[..., k] = (R[..., i, k] + R[..., k, i]) / s
+        q[..., 3] = (R[..., k, j] - R[..., j, k]) / s
+        cands.append(q)
+    q = np.choose(k_max[..., None], cands)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     return np.where(q[..., 3:4] < 0, -q, q)
 
@@ -170,6 +149,7 @@ def matrix_from_quat_xyzw(quat) -> np.ndarray:
     Parameters
     ----------
     quat : array_like, shape (..., 4)
+        Scalar-last (x, y, z, w) as ROS messages carry it, of any non-zero length.
 
     Returns
     -------
@@ -246,13 +226,18 @@ def _rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     return r
 
 
-def transform_from_rp(R, p) -> np.ndarray:
+def transform_from_rp(R, p, *, check: bool = True) -> np.ndarray:
     """Homogeneous transform from a rotation and a translation.
 
     Parameters
     ----------
     R : array_like, shape (..., 3, 3)
     p : array_like, shape (..., 3)
+        Translation [m]. The batch shapes of ``R`` and ``p`` broadcast.
+    check : bool, optional
+        Check that ``R`` holds rotation matrices and ``p`` finite points (the default). Code
+        that has just made ``R`` as a product or an interpolation of rotations may pass
+        ``False`` to skip the checks (float64 arrays are then required and not converted).
 
     Returns
     -------
@@ -263,10 +248,9 @@ def transform_from_rp(R, p) -> np.ndarray:
     >>> transform_from_rp(np.eye(3), [1, 2, 3])[:3, 3]
     array([1., 2., 3.])
     """
-    R = check_rotations(R, "R")
-    p = check_points(p, "p")
-    shape = np.broadcast_shapes(R.shape[:-2], p.shape[:-1])
-    T = np.zeros(shape + (4, 4))
+    if check:
+        R, p = check_rotations(R, "R"), check_points(p, "p")
+    T = np.zeros(np.broadcast_shapes(R.shape[:-2], p.shape[:-1]) + (4, 4))
     T[..., :3, :3] = R
     T[..., :3, 3] = p
     T[..., 3, 3] = 1.0
@@ -279,6 +263,7 @@ def transform_from_pose6(pose6) -> np.ndarray:
     Parameters
     ----------
     pose6 : array_like, shape (..., 6)
+        Position [m] and rotation vector [rad], as the pendant and RTDE report them.
 
     Returns
     -------
@@ -291,11 +276,7 @@ def transform_from_pose6(pose6) -> np.ndarray:
     (array([0.1, 0.2, 0.3]), -1.0)
     """
     x = check_vectors(pose6, "pose6", 6)
-    T = np.zeros(x.shape[:-1] + (4, 4))
-    T[..., :3, :3] = matrix_from_rotvec(x[..., 3:])
-    T[..., :3, 3] = x[..., :3]
-    T[..., 3, 3] = 1.0
-    return T
+    return transform_from_rp(matrix_from_rotvec(x[..., 3:]), x[..., :3], check=False)
 
 
 def pose6_from_transform(T) -> np.ndarray:
@@ -304,10 +285,12 @@ def pose6_from_transform(T) -> np.ndarray:
     Parameters
     ----------
     T : array_like, shape (..., 4, 4)
+        Rigid transforms [m].
 
     Returns
     -------
     pose6 : ndarray, shape (..., 6)
+        Position [m] and rotation vector [rad], its angle in [0, π].
 
     Examples
     --------
@@ -441,11 +424,7 @@ def invert_transform(T) -> np.ndarray:
     """
     T = check_transforms(T, "T")
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
-    out = np.zeros(T.shape)
-    out[..., :3, :3] = Rt
-    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
-    out[..., 3, 3] = 1.0
-    return out
+    return transform_from_rp(Rt, -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3]), check=False)
 
 
 def rotation_angle(R_a, R_b=None) -> np.ndarray:

@@ -49,7 +49,12 @@ from ._checks import (
 )
 from .kinematics import ik, tcp_transform
 from .robots import UR5E, RobotModel, get_model
-from .transforms import invert_transform, matrix_from_quat_xyzw, matrix_from_rotvec
+from .transforms import (
+    invert_transform,
+    matrix_from_quat_xyzw,
+    matrix_from_rotvec,
+    transform_from_rp,
+)
 
 __all__ = [
     "ORIGINAL_R_REF",
@@ -153,6 +158,8 @@ def unique_rotations(R, *, atol: float = 1e-9) -> UniqueRotations:
     Returns
     -------
     UniqueRotations
+        One rotation of each group (first appearance order), where each input went and the group
+        sizes.
 
     Examples
     --------
@@ -906,16 +913,10 @@ def dspace(
                     counts["n_solutions"][p_lo:p_hi] += 2 * n_pair.sum(-1)
                     continue
                 ip, io = np.nonzero(n_pair > 0)
-                T = np.zeros((ip.size, 4, 4))
-                T[:, :3, :3] = Rf[o_lo + io]
-                T[:, :3, 3] = Pb[ip] + off[o_lo + io]
-                T[:, 3, 3] = 1.0
+                T = transform_from_rp(Rf[o_lo + io], Pb[ip] + off[o_lo + io], check=False)
             else:
                 ip, io = (g.ravel() for g in np.indices((n_b, o_hi - o_lo)))
-                T = np.zeros((n_b, o_hi - o_lo, 4, 4))
-                T[..., :3, :3] = Rf[None, sl]
-                T[..., :3, 3] = Pb[:, None, :] + off[None, sl]
-                T[..., 3, 3] = 1.0
+                T = transform_from_rp(Rf[sl], Pb[:, None, :] + off[None, sl], check=False)
                 T = T.reshape(-1, 4, 4)
                 wc = T[:, :3, 3] - d6 * T[:, :3, 2]
                 no_q1 = ~((wc[:, 0] ** 2 + wc[:, 1] ** 2) * (1.0 + tol) ** 2 >= float(m.d[3]) ** 2)

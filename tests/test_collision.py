@@ -16,6 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from labkit import collision as C
+from labkit.collision import _arm, _kernels
 from labkit.kinematics import fk, joint_frames
 from labkit.robots import UR5E
 from labkit.transforms import matrix_from_rotvec
@@ -159,7 +160,8 @@ class TestSegmentSegment:
             u, v = p2 - p1, q2 - q1
             if np.linalg.norm(np.cross(u, v)) > 1e-6 * np.linalg.norm(u) * np.linalg.norm(v):
                 np.testing.assert_allclose(ba.point_a, ab.point_b, atol=1e-9)
-                np.testing.assert_allclose(ba.normal, -ab.normal, atol=1e-9)
+                if ab.distance > 1e-6:  # the normal is diff / distance: rounding / distance
+                    np.testing.assert_allclose(ba.normal, -ab.normal, atol=1e-9)
 
     def test_rigid_motion_invariance(self, rng):
         P = rng.normal(size=(200, 4, 3))
@@ -714,8 +716,8 @@ class TestObstacles:
         class Ball(C.Obstacle):
             center: np.ndarray
             radius: np.ndarray
-            _kernel = staticmethod(C._k_sphere)
-            _fields = (("center", C._points, 1), ("radius", C._nonneg, 0))
+            _kernel = staticmethod(_kernels._k_sphere)
+            _fields = (("center", _kernels._points, 1), ("radius", _kernels._nonneg, 0))
 
         ball = Ball([0, 0, 0], 0.5)
         assert ball.distance([-1, 2, 0], [1, 2, 0]) == pytest.approx(1.5)
@@ -946,7 +948,7 @@ class TestClearance:
         q = rng.uniform(-np.pi, np.pi, (4, 5, 6))
         obs = NEEDLES + [C.Plane([0, 0, 0.05], [0, 0, 1]), C.REPORT_TABLE]
         whole = C.clearance(q, obs, tcp=[0, 0, 0.1, 0, 0, 0])
-        monkeypatch.setattr(C, "_CHUNK_CONFIGS", 7)
+        monkeypatch.setattr(_arm, "_CHUNK_CONFIGS", 7)
         parts = C.clearance(q, obs, tcp=[0, 0, 0.1, 0, 0, 0])
         for f in dataclasses.fields(C.Clearance):
             a, b = getattr(whole, f.name), getattr(parts, f.name)

@@ -16,7 +16,7 @@ import pytest
 
 LABKIT = Path(__file__).resolve().parents[1] / "labkit"
 # top-level helper modules whose public functions every labkit module may use
-HELPERS = ("labkit._checks", "labkit._threads")
+HELPERS = ("labkit._checks", "labkit._threads", "labkit._kinematics_single")
 
 
 def _module_files(root: Path = LABKIT) -> dict[str, Path]:

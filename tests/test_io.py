@@ -425,7 +425,7 @@ def test_writers_are_atomic(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     table = lkio.pendant_frame(np.tile([0.5, 0.1, 0.2, 0, 0, 0], (2, 1)))
-    monkeypatch.setattr(lkio.os, "replace", broken_replace)
+    monkeypatch.setattr(os, "replace", broken_replace)
     with pytest.raises(OSError, match="disk full"):
         lkio.write_pendant_csv(path, table, base_meta())
     assert path.read_bytes() == old

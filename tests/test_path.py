@@ -639,3 +639,29 @@ def test_arc_poses_are_what_search_arc_follows(wall_scene):
     assert res.found
     T = lp.arc_poses(fk(Q_WORK), T1, res.height, res.angle, t=res.t)
     assert np.allclose(T, res.T_tcp, atol=1e-12)
+
+
+# --------------------------------------------------------------------------------------------
+# the trapezoidal speed profile (cartesian_line and every dry-run move)
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("dist", [0.5, 0.01])  # a trapezoid, a triangle (v never reached)
+@pytest.mark.parametrize("duration", [None, 3.0, 0.05])  # fastest, stretched, too short for a
+def test_trapezoid_profile_covers_the_distance_within_its_limits(dist, duration):
+    v, a = 0.25, 1.2
+    T, frac = lp.trapezoid_profile(dist, v, a, duration=duration)
+    fastest = dist / v + v / a if dist >= v * v / a else 2 * np.sqrt(dist / a)
+    assert T == pytest.approx(fastest if duration is None else duration)
+    t = np.linspace(0.0, T, 2001)
+    s = frac(t) * dist
+    assert s[0] == 0.0 and s[-1] == pytest.approx(dist)
+    assert np.all(np.diff(s) >= -1e-15)  # never backwards
+    speed = np.diff(s) / np.diff(t)
+    assert speed.max() <= (v if duration is None or duration >= fastest else 2 * dist / T) + 1e-9
+    np.testing.assert_allclose(frac(T - t), 1.0 - frac(t), atol=1e-12)  # symmetric
+
+
+def test_trapezoid_profile_without_distance_is_already_there():
+    T, frac = lp.trapezoid_profile(0.0, 0.25, 1.2)
+    assert T == 0.0 and frac(np.array([0.0, 1.0])).tolist() == [1.0, 1.0]

@@ -203,3 +203,15 @@ def test_wrap_angle_is_the_one_labkit_exports():
     from labkit import kinematics
 
     assert lk.wrap_angle is tf.wrap_angle and kinematics.wrap_angle is tf.wrap_angle
+
+
+def test_transform_from_rp_without_the_check_is_the_same_matrix():
+    rng = np.random.default_rng(7)
+    R = tf.matrix_from_rotvec(rng.normal(size=(4, 1, 3)))
+    p = rng.normal(size=(5, 3))
+    T = tf.transform_from_rp(R, p)
+    assert T.shape == (4, 5, 4, 4)
+    np.testing.assert_array_equal(tf.transform_from_rp(R, p, check=False), T)
+    np.testing.assert_array_equal(T[..., 3, :], np.broadcast_to([0.0, 0.0, 0.0, 1.0], (4, 5, 4)))
+    with pytest.raises(ValueError, match="R"):
+        tf.transform_from_rp(2 * R, p)

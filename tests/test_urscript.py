@@ -17,6 +17,7 @@ import labkit.urscript as ur
 from labkit.kinematics import fk, ik
 from labkit.robots import UR5E
 from labkit.transforms import matrix_from_rotvec, pose6_from_transform, rotation_angle
+from labkit.urscript import _program
 
 Q_WORK = np.array([0.0, -1.2, 1.1, -0.9, 1.4, 0.0])  # generic, far from singularities
 # 2020 example1.script: first and last movej of
@@ -81,7 +82,7 @@ def test_defaults_and_parameter_order_match_reference_csv(refdata):
         inner = sig[sig.index("(") + 1 : sig.rindex(")")]
         params = [p.strip() for p in inner.split(",")]
         names = tuple(p.split("=")[0] for p in params)
-        assert names == ur._SIGNATURES[fn], fn
+        assert names == _program._SIGNATURES[fn], fn
         for p in params:
             if "=" in p and fn in ur.DEFAULTS:
                 k, v = p.split("=")
@@ -244,7 +245,7 @@ def _programs(draw):
             stmts.append(ur.sleep(draw(nonneg)))
     name = draw(
         st.from_regex(r"[a-z_][a-z0-9_]{0,12}", fullmatch=True).filter(
-            lambda s: s not in ur._RESERVED
+            lambda s: s not in _program._RESERVED
         )
     )
     return ur.Program(name, stmts)

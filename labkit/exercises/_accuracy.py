@@ -8,8 +8,6 @@ from ..accuracy import entry_points
 from ..transforms import matrix_from_rotvec, rot_x, rot_z
 from ._framework import as_answer_array, call, exercise, fail, require_callable
 
-__all__ = ["check_kabsch", "check_repeatability", "check_entry_point"]
-
 
 def _kabsch_cases():
     """Hidden (p_meas, p_base): exact, noisy, flat (a graph sheet) and mirrored point sets.
@@ -136,6 +134,8 @@ def check_repeatability(repeatability) -> str:
     Returns
     -------
     CheckResult
+        Passed when RP matches on four hidden sets of visits (5 to 30 each); the hints name
+        millimetres, ``ddof=0``, l̄ or 3 S_l alone, and distances from the first visit.
 
     Examples
     --------

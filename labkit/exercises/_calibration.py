@@ -8,8 +8,6 @@ from ..calibration import plane_from_points, tcp_position
 from ..transforms import matrix_from_rotvec, rot_x
 from ._framework import as_answer_array, call, exercise, fail, require_callable
 
-__all__ = ["check_pivot_system", "check_plane_frame"]
-
 
 def _pivot_cases():
     """Fixed hidden sessions (R (N, 3, 3), p (N, 3)): exact and noisy, N = 4, 5, 8."""

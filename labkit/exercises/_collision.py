@@ -10,8 +10,6 @@ import numpy as np
 
 from ._framework import as_answer_array, call, exercise, fail, require_callable
 
-__all__ = ["check_segment_sphere_intersection", "check_capsule_plane_clearance"]
-
 
 def _meets_ball(p1, p2, c, r) -> bool:
     """Reference: the segment's point nearest to c (by projection) lies within r of it."""

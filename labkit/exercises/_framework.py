@@ -25,16 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = [
-    "CheckResult",
-    "exercise",
-    "fail",
-    "call",
-    "require_callable",
-    "as_answer_array",
-    "expect_close",
-]
-
 
 @dataclass(frozen=True)
 class CheckResult:

@@ -9,33 +9,29 @@ from ..robots import UR5E
 from ..transforms import rot_x, rot_z
 from ._framework import as_answer_array, call, exercise, fail, require_callable
 
-__all__ = ["check_dh_matrix", "check_zero_pose_flange"]
+
+def _rot4(R) -> np.ndarray:
+    """The 4x4 transform of a rotation."""
+    T = np.eye(4)
+    T[:3, :3] = R
+    return T
+
+
+def _trans4(axis: int, dist) -> np.ndarray:
+    """The 4x4 transform of a translation by ``dist`` along axis ``axis`` (0: x, 2: z)."""
+    T = np.eye(4)
+    T[axis, 3] = dist
+    return T
 
 
 def _dh_reference(theta, d, a, alpha) -> np.ndarray:
     """Rz(theta) Tz(d) Tx(a) Rx(alpha), built from elementary matrices (not labkit's FK)."""
-    Rz = np.eye(4)
-    Rz[:3, :3] = rot_z(theta)
-    Tz = np.eye(4)
-    Tz[2, 3] = d
-    Tx = np.eye(4)
-    Tx[0, 3] = a
-    Rx = np.eye(4)
-    Rx[:3, :3] = rot_x(alpha)
-    return Rz @ Tz @ Tx @ Rx
+    return _rot4(rot_z(theta)) @ _trans4(2, d) @ _trans4(0, a) @ _rot4(rot_x(alpha))
 
 
 def _dh_modified(theta, d, a, alpha) -> np.ndarray:
     """Craig's modified DH, Rx(alpha) Tx(a) Rz(theta) Tz(d), for diagnosing a common mix-up."""
-    Rx = np.eye(4)
-    Rx[:3, :3] = rot_x(alpha)
-    Tx = np.eye(4)
-    Tx[0, 3] = a
-    Rz = np.eye(4)
-    Rz[:3, :3] = rot_z(theta)
-    Tz = np.eye(4)
-    Tz[2, 3] = d
-    return Rx @ Tx @ Rz @ Tz
+    return _rot4(rot_x(alpha)) @ _trans4(0, a) @ _rot4(rot_z(theta)) @ _trans4(2, d)
 
 
 def _dh_cases():

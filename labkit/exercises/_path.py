@@ -9,8 +9,6 @@ from ..scenarios import Q_HOME_TOOL_DOWN
 from ..urscript import Move, ScriptSyntaxError, program_from_script
 from ._framework import as_answer_array, call, exercise, fail, require_callable
 
-__all__ = ["check_arc_point", "check_movej_line"]
-
 
 def _arc_cases():
     rng = np.random.default_rng(20200403)  # fixed hidden cases: the same hints every run

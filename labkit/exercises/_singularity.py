@@ -9,14 +9,6 @@ from ..scenarios import Q_HOME_2020
 from ..singularity import classify, gauges
 from ._framework import as_answer_array, call, exercise, fail, require_callable
 
-__all__ = [
-    "SINGULARITY_POSES_DEG",
-    "SINGULARITY_LABELS",
-    "check_shoulder_gauge",
-    "check_singularity_labels",
-]
-
-
 #: The five configurations of the classification exercise [°] (q1..q6). Chosen so that each is
 #: within tolerance of at most one singularity; D (q1 = 90°) is a false "shoulder" of the 2020
 #: code's vector-parallel test.

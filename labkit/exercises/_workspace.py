@@ -9,8 +9,6 @@ from ..transforms import matrix_from_rotvec
 from ..workspace import box_grid, report_orientations, uniform_orientations
 from ._framework import call, exercise, expect_close, fail, require_callable
 
-__all__ = ["check_coverage_from_valid", "check_distinct_rotations"]
-
 
 def _coverage_cases():
     """Fixed hidden validity arrays (n_positions, n_orientations, 8), random and from lk.ik."""

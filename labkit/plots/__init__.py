@@ -7,10 +7,10 @@ Use it as ``lk.plots``; call :func:`setup_notebook` once in a notebook's setup c
     lk.plots.update_traces(fig, lk.plots.robot_trace_data(q_new))   # move the arm in place
 
 Every trace carries a tag (``"robot/arm"``, see :func:`trace_tag`) by which widgets update it.
-One module per core module presented: ``_scene`` (figures, tagged traces, ``add_*`` helpers,
-meshes, colours), ``_robot`` (the arm, animations), ``_collision``, ``_path``,
-``_calibration``, ``_singularity``, ``_accuracy`` and ``_workspace``; every public name is
-re-exported here.
+Two shared modules, ``_scene`` (figures, tagged traces, ``add_*`` helpers, colours) and
+``_meshes`` (triangle meshes), and one module per core module presented: ``_robot`` (the arm,
+animations), ``_collision``, ``_path``, ``_calibration``, ``_singularity``, ``_accuracy`` and
+``_workspace``; every public name is re-exported here.
 """
 
 from ._accuracy import (
@@ -49,6 +49,7 @@ from ._collision import (
     segment_sphere_section_figure,
     trajectory_clearance_figure,
 )
+from ._meshes import box_mesh, capsule_mesh, cylinder_mesh, ellipsoid_mesh
 from ._path import (
     add_clearance_panel,
     add_scene_obstacles,
@@ -77,14 +78,11 @@ from ._scene import (
     add_plane,
     add_points,
     add_sphere,
-    box_mesh,
-    capsule_mesh,
-    cylinder_mesh,
-    ellipsoid_mesh,
     join_polylines,
     scene_figure,
     set_scene_bounds,
     setup_notebook,
+    tagged_scatter3d,
     trace_by_tag,
     trace_tag,
     triads_polyline,
@@ -123,6 +121,7 @@ __all__ = [
     "update_traces",
     "trace_tag",
     "trace_by_tag",
+    "tagged_scatter3d",
     "add_points",
     "add_path",
     "add_frame",

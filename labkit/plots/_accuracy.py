@@ -16,7 +16,17 @@ from .._checks import as_float_array, check_points
 from ..accuracy import EntryPlan, GraphSheet, KinematicsComparison, PoseAccuracy
 from ..robots import UR5E, RobotModel, get_model
 from ._robot import robot_figure
-from ._scene import _check_fig, _meta, join_polylines, scene_figure, xyz_columns
+from ._scene import (
+    _EQUAL_SCALE,
+    _chart_layout,
+    _check_fig,
+    _meta,
+    _trace2d,
+    join_polylines,
+    scene_figure,
+    tagged_scatter3d,
+    xyz_columns,
+)
 
 _OK_COLOR, _BAD_COLOR = "#2ca02c", "#d62728"
 
@@ -100,58 +110,42 @@ def graph_sheet_figure(
     )
     e = np.asarray(sheet.errors_sheet)[..., :2] * 1e3 * s
     seg = np.stack([uv, uv + e, np.full(uv.shape, np.nan)], -2).reshape(-1, 2)
-    fig.add_trace(
-        go.Scatter(
-            x=seg[:, 0],
-            y=seg[:, 1],
-            mode="lines",
-            name=f"in-plane error × {s:g}",
-            line=dict(color="#1f3b73", width=2),
-            meta=_meta("sheet/arrows"),
-            hoverinfo="skip",
-        )
-    )
+    arrows = dict(line=dict(color="#1f3b73", width=2), hoverinfo="skip")
+    name = f"in-plane error × {s:g}"
+    fig.add_trace(_trace2d(seg[:, 0], seg[:, 1], "lines", name, tag="sheet/arrows", **arrows))
     out = ~np.asarray(sheet.stats.within).reshape(heat.shape)
+    marker = dict(
+        symbol=np.where(out, "x", "circle").ravel().tolist(),
+        size=7,
+        color=np.where(out, "black", "#1f3b73").ravel().tolist(),
+    )
+    text = [f"row {i}, col {j}: {h:.3f} mm" for (i, j), h in np.ndenumerate(heat)]
+    points = dict(marker=marker, text=text, hovertemplate="%{text}<extra></extra>")
     fig.add_trace(
-        go.Scatter(
-            x=uv[..., 0].ravel(),
-            y=uv[..., 1].ravel(),
-            mode="markers",
-            name="grid points",
-            marker=dict(
-                symbol=np.where(out, "x", "circle").ravel().tolist(),
-                size=7,
-                color=np.where(out, "black", "#1f3b73").ravel().tolist(),
-            ),
-            text=[f"row {i}, col {j}: {h:.3f} mm" for (i, j), h in np.ndenumerate(heat)],
-            hovertemplate="%{text}<extra></extra>",
-            meta=_meta("sheet/points"),
-        )
+        _trace2d(*uv.reshape(-1, 2).T, "markers", "grid points", tag="sheet/points", **points)
     )
     st = sheet.stats
     verdict = "PASS" if st.passed else "FAIL"
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=None if width is None else int(width),
-        title=dict(
-            text=title
-            or (
-                f"{verdict}: max {st.max * 1e3:.3f} mm, "
-                f"{int(np.count_nonzero(~st.within))}/{st.n_points} points "
-                f"outside {tol:g} mm"
-            ),
-            x=0.02,
-        ),
-        margin=dict(l=60, r=20, t=50, b=50),
-        uirevision="labkit",
+    title = title or (
+        f"{verdict}: max {st.max * 1e3:.3f} mm, "
+        f"{int(np.count_nonzero(~st.within))}/{st.n_points} points outside {tol:g} mm"
+    )
+    return _titled_layout(
+        fig,
+        height,
+        width,
+        title,
         legend=dict(orientation="h", y=-0.18, x=0.0),
         xaxis=dict(title="u along the sheet's columns [mm]", constrain="domain"),
-        yaxis=dict(
-            title="v along its rows [mm]", scaleanchor="x", scaleratio=1, constrain="domain"
-        ),
+        yaxis=dict(title="v along its rows [mm]", **_EQUAL_SCALE),
     )
-    return fig
+
+
+def _titled_layout(fig, height, width, title: str, **layout):
+    """Lay out an accuracy chart: the title at the top left, room for the axis titles."""
+    title = dict(text=title, x=0.02)
+    margin = dict(l=60, r=20, t=50, b=50)
+    return _chart_layout(fig, height, width=width, title=title, margin=margin, **layout)
 
 
 def kinematics_comparison_figure(
@@ -197,57 +191,30 @@ def kinematics_comparison_figure(
         raise ValueError(f"labels: expected {len(dn)} labels, got {len(x)}")
     tol = comparison.stats_nominal.tol * 1e3
     fig = go.Figure()
+    for y, name, color, part in (
+        (dn, "nominal table", "#9aa5b1", "nominal"),
+        (dc, "factory calibration", "#1f77b4", "calibrated"),
+    ):
+        hover = f"reading %{{x}}: %{{y:.3f}} mm<extra>{part}</extra>"
+        style = dict(marker_color=color, meta=_meta(f"compare/{part}"), hovertemplate=hover)
+        fig.add_trace(go.Bar(x=x, y=y, name=name, **style))
+    line = dict(line=dict(color="black", dash="dash"), hoverinfo="name")
     fig.add_trace(
-        go.Bar(
-            x=x,
-            y=dn,
-            name="nominal table",
-            marker_color="#9aa5b1",
-            meta=_meta("compare/nominal"),
-            hovertemplate="reading %{x}: %{y:.3f} mm<extra>nominal</extra>",
-        )
+        _trace2d([x[0], x[-1]], [tol, tol], "lines", f"{tol:g} mm", tag="compare/tol", **line)
     )
-    fig.add_trace(
-        go.Bar(
-            x=x,
-            y=dc,
-            name="factory calibration",
-            marker_color="#1f77b4",
-            meta=_meta("compare/calibrated"),
-            hovertemplate="reading %{x}: %{y:.3f} mm<extra>calibrated</extra>",
-        )
+    explained = (
+        f"the calibration explains {100 * comparison.explained:.1f}% of the mean-square miss"
     )
-    fig.add_trace(
-        go.Scatter(
-            x=[x[0], x[-1]],
-            y=[tol, tol],
-            mode="lines",
-            name=f"{tol:g} mm",
-            line=dict(color="black", dash="dash"),
-            meta=_meta("compare/tol"),
-            hoverinfo="name",
-        )
-    )
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=None if width is None else int(width),
+    return _titled_layout(
+        fig,
+        height,
+        width,
+        title or explained,
         barmode="group",
-        title=dict(
-            text=title
-            or (
-                f"the calibration explains {100 * comparison.explained:.1f}% of the mean-square "
-                f"miss"
-            ),
-            x=0.02,
-        ),
-        margin=dict(l=60, r=20, t=50, b=50),
-        uirevision="labkit",
         xaxis=dict(title="reading", type="category"),
         yaxis=dict(title="position miss [mm]"),
         legend=dict(orientation="h", y=1.0, x=0.45, yanchor="bottom"),
     )
-    return fig
 
 
 def repeatability_figure(
@@ -291,45 +258,20 @@ def repeatability_figure(
     palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
     t = np.linspace(0, 2 * np.pi, 73)
     fig = go.Figure()
+    hover = "dx %{x:.1f} µm, dy %{y:.1f} µm<extra></extra>"
     for k in range(len(bary)):
-        c = palette[k % len(palette)]
+        c, pose = palette[k % len(palette)], f"P{k + 1}"
+        visits = dict(marker=dict(color=c, size=5), legendgroup=pose, hovertemplate=hover)
         fig.add_trace(
-            go.Scatter(
-                x=d[k, :, 0],
-                y=d[k, :, 1],
-                mode="markers",
-                name=f"P{k + 1}",
-                marker=dict(color=c, size=5),
-                legendgroup=f"P{k + 1}",
-                meta=_meta(f"repeat/P{k + 1}"),
-                hovertemplate="dx %{x:.1f} µm, dy %{y:.1f} µm<extra></extra>",
-            )
+            _trace2d(d[k, :, 0], d[k, :, 1], "markers", pose, tag=f"repeat/{pose}", **visits)
         )
-        fig.add_trace(
-            go.Scatter(
-                x=rp[k] * np.cos(t),
-                y=rp[k] * np.sin(t),
-                mode="lines",
-                name=f"RP{k + 1} = {rp[k]:.1f} µm",
-                line=dict(color=c, width=1),
-                legendgroup=f"P{k + 1}",
-                meta=_meta(f"repeat/RP{k + 1}"),
-                hoverinfo="name",
-            )
-        )
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=None if width is None else int(width),
-        title=dict(
-            text=title or f"{result.n_cycles} visits per pose, offsets from the barycentre", x=0.02
-        ),
-        margin=dict(l=60, r=20, t=50, b=50),
-        uirevision="labkit",
-        xaxis=dict(title="dx [µm]", constrain="domain"),
-        yaxis=dict(title="dy [µm]", scaleanchor="x", scaleratio=1, constrain="domain"),
-    )
-    return fig
+        circle = dict(line=dict(color=c, width=1), legendgroup=pose, hoverinfo="name")
+        name = f"R{pose} = {rp[k]:.1f} µm"
+        x, y = rp[k] * np.cos(t), rp[k] * np.sin(t)
+        fig.add_trace(_trace2d(x, y, "lines", name, tag=f"repeat/R{pose}", **circle))
+    default = f"{result.n_cycles} visits per pose, offsets from the barycentre"
+    xaxis, yaxis = dict(title="dx [µm]", constrain="domain"), dict(title="dy [µm]", **_EQUAL_SCALE)
+    return _titled_layout(fig, height, width, title or default, xaxis=xaxis, yaxis=yaxis)
 
 
 def entry_plan_data(plan, *, line_length: float | None = None, key: str = "entries") -> dict:
@@ -393,54 +335,33 @@ def add_entry_plan(fig, plan, *, line_length: float | None = None, key: str = "e
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with the traces ``<key>/ok``, ``<key>/bad``, ``<key>/entries`` and ``<key>/target``
+        (see :func:`entry_plan_data`).
     """
     _check_fig(fig)
     d = entry_plan_data(plan, line_length=line_length, key=key)
     n_ok = int(np.count_nonzero(plan.ok))
     n = int(np.size(plan.ok))
-    fig.add_trace(
-        go.Scatter3d(
-            **d[f"{key}/ok"],
-            mode="lines",
-            name=f"ok ({n_ok} of {n})",
-            line=dict(color=_OK_COLOR, width=5),
-            meta=_meta(f"{key}/ok"),
-            hoverinfo="name",
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            **d[f"{key}/bad"],
-            mode="lines",
-            name=f"not ok ({n - n_ok})",
-            line=dict(color=_BAD_COLOR, width=5),
-            meta=_meta(f"{key}/bad"),
-            hoverinfo="name",
-        )
-    )
+    for part, name, color in (
+        ("ok", f"ok ({n_ok} of {n})", _OK_COLOR),
+        ("bad", f"not ok ({n - n_ok})", _BAD_COLOR),
+    ):
+        line = dict(color=color, width=5)
+        tag = f"{key}/{part}"
+        fig.add_trace(tagged_scatter3d(d[tag], "lines", name, tag=tag, line=line, hoverinfo="name"))
     tilt = np.asarray(plan.tilt_deg).reshape(-1)
     az = np.asarray(plan.azimuth_deg).reshape(-1)
+    text = [f"tilt {a:.0f}°, azimuth {b:.0f}°" for a, b in zip(tilt, az, strict=True)]
+    entries = dict(marker=dict(size=3, color="#1f3b73"), hovertemplate="%{text}<extra></extra>")
+    tag = f"{key}/entries"
     fig.add_trace(
-        go.Scatter3d(
-            **d[f"{key}/entries"],
-            mode="markers",
-            name="entry points",
-            marker=dict(size=3, color="#1f3b73"),
-            meta=_meta(f"{key}/entries"),
-            text=[f"tilt {a:.0f}°, azimuth {b:.0f}°" for a, b in zip(tilt, az, strict=True)],
-            hovertemplate="%{text}<extra></extra>",
-        )
+        tagged_scatter3d(d[tag], "markers", "entry points", tag=tag, text=text, **entries)
     )
+    diamond = dict(size=5, color="black", symbol="diamond")
+    tag = f"{key}/target"
     fig.add_trace(
-        go.Scatter3d(
-            **d[f"{key}/target"],
-            mode="markers",
-            name="target",
-            marker=dict(size=5, color="black", symbol="diamond"),
-            meta=_meta(f"{key}/target"),
-            hoverinfo="name",
-        )
+        tagged_scatter3d(d[tag], "markers", "target", tag=tag, marker=diamond, hoverinfo="name")
     )
     return fig
 

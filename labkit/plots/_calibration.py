@@ -15,24 +15,26 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 from scipy.special import gammaincinv
 
-from .._checks import as_float_array, check_joints, check_points, check_transforms
+from .._checks import as_float_array, check_points, check_shape, check_transforms, check_vector
 from ..robots import UR5E, RobotModel, get_model
 from ..transforms import transform_from_pose6
+from ._meshes import ellipsoid_mesh
 from ._robot import _label, add_robot, robot_figure
 from ._scene import (
     _AXIS_COLORS,
-    _LIGHT_POSITION,
-    _LIGHTING,
     COLORS,
+    _chart_layout,
     _f32,
+    _mesh3d,
+    _mesh_columns,
     _meta,
     _triad_trace,
     _triads_colors,
     add_path,
     add_points,
-    ellipsoid_mesh,
     join_polylines,
     scene_figure,
+    tagged_scatter3d,
     trace_tag,
     triads_polyline,
     xyz_columns,
@@ -160,13 +162,7 @@ def ellipsoid_trace_data(
     c = check_points(center, "center")
     radii, R = covariance_ellipsoid(cov, level=level)
     radii = np.maximum(radii * scale, 1e-9 * max(float(np.max(radii * scale)), 1e-12))
-    v, f = ellipsoid_mesh(c * scale, radii, R, n=n, n_lat=max(n // 2, 2))
-    return {
-        **xyz_columns(v),
-        "i": f[:, 0].astype(np.int32),
-        "j": f[:, 1].astype(np.int32),
-        "k": f[:, 2].astype(np.int32),
-    }
+    return _mesh_columns(*ellipsoid_mesh(c * scale, radii, R, n=n, n_lat=max(n // 2, 2)))
 
 
 def _fixed_axis(r: list, title: str) -> dict:
@@ -191,51 +187,37 @@ def _uncertainty_traces(
 ) -> list:
     d = ellipsoid_trace_data(error_m, cov_m2, level=level, scale=1e3)
     e = _f32(np.asarray(error_m, float) * 1e3)
+    shared = dict(scene=scene, showlegend=showlegend)
     return [
-        go.Mesh3d(
-            x=d["x"],
-            y=d["y"],
-            z=d["z"],
-            i=d["i"],
-            j=d["j"],
-            k=d["k"],
+        _mesh3d(
+            d,
+            name=f"{level:.0%} ellipsoid",
+            tag=f"{prefix}/ellipsoid",
             color="#1f77b4",
             opacity=0.35,
-            name=f"{level:.0%} ellipsoid",
-            meta=_meta(f"{prefix}/ellipsoid"),
-            hoverinfo="name",
-            scene=scene,
-            showlegend=showlegend,
             legendgroup="ellipsoid",
-            lighting=_LIGHTING,
-            lightposition=_LIGHT_POSITION,
+            **shared,
         ),
-        go.Scatter3d(
-            x=[0.0],
-            y=[0.0],
-            z=[0.0],
-            mode="markers",
-            name="ground truth",
+        tagged_scatter3d(
+            dict(x=[0.0], y=[0.0], z=[0.0]),
+            "markers",
+            "ground truth",
+            tag=f"{prefix}/truth",
             marker=dict(size=3, color="black", symbol="diamond"),
-            scene=scene,
-            meta=_meta(f"{prefix}/truth"),
-            showlegend=showlegend,
             legendgroup="truth",
             hovertemplate="ground truth<extra></extra>",
+            **shared,
         ),
-        go.Scatter3d(
-            x=e[:1],
-            y=e[1:2],
-            z=e[2:],
-            mode="markers",
-            name="estimate",
+        tagged_scatter3d(
+            dict(x=e[:1], y=e[1:2], z=e[2:]),
+            "markers",
+            "estimate",
+            tag=f"{prefix}/estimate",
             marker=dict(size=3, color=COLORS["path"]),
-            scene=scene,
-            meta=_meta(f"{prefix}/estimate"),
-            showlegend=showlegend,
             legendgroup="estimate",
             hovertemplate="estimate − truth<br>x %{x:.4f} mm<br>y %{y:.4f} mm<br>"
             "z %{z:.4f} mm<extra></extra>",
+            **shared,
         ),
     ]
 
@@ -266,9 +248,7 @@ def uncertainty_extent_mm(error_m, cov_m2, *, level: float = 0.95) -> float:
     >>> round(e, 4), uncertainty_range_mm(e)
     (0.048, 0.1)
     """
-    e = check_points(error_m, "error_m")
-    if e.shape != (3,):
-        raise ValueError(f"error_m: expected shape (3,), got {e.shape}")
+    e = check_vector(error_m, "error_m", 3)
     radii, _ = covariance_ellipsoid(cov_m2, level=level)
     return 1e3 * (float(np.abs(e).max()) + float(radii.max()))
 
@@ -312,10 +292,7 @@ def uncertainty_figure(
     for k, item in enumerate(items):
         if len(item) != 3:
             raise ValueError(f"items[{k}]: expected (name, error, cov), got {len(item)} entries")
-        e = check_points(item[1], f"items[{k}] error")
-        if e.shape != (3,):
-            raise ValueError(f"items[{k}] error: expected shape (3,), got {e.shape}")
-        errs.append(e)
+        errs.append(check_vector(item[1], f"items[{k}] error", 3))
         covs.append(as_float_array(item[2], f"items[{k}] cov"))
     half = uncertainty_range_mm(
         max(uncertainty_extent_mm(e, c, level=level) for e, c in zip(errs, covs, strict=True))
@@ -400,21 +377,15 @@ def tcp_session_figure(
         T = check_transforms(P, "flange_poses")
     if T.ndim != 3:
         raise ValueError(f"flange_poses: expected shape (N, 6) or (N, 4, 4), got {P.shape}")
-    t = check_points(tcp, "tcp")
-    if t.shape != (3,):
-        raise ValueError(f"tcp: expected shape (3,), got {t.shape}")
+    t = check_vector(tcp, "tcp", 3)
     n = T.shape[0]
     tips = T[:, :3, 3] + T[:, :3, :3] @ t
-    p = tips.mean(axis=0) if point is None else check_points(point, "point")
-    if p.shape != (3,):
-        raise ValueError(f"point: expected shape (3,), got {p.shape}")
+    p = tips.mean(axis=0) if point is None else check_vector(point, "point", 3)
     # a box around the tool (plotly clips the arm at its faces), seen from the robot's right
     span = max(0.25, float(np.abs(T[:, :3, 3] - p).max()) + 0.08)
     lo, hi = p - [span, span, 0.4 * span], p + [span, span, 1.6 * span]
     if q is not None:
-        qa = check_joints(q, "q")
-        if qa.shape != (n, 6):
-            raise ValueError(f"q: expected shape ({n}, 6) (one per pose), got {qa.shape}")
+        qa = check_shape(q, "q", (n, 6))  # one per pose
         fig = robot_figure(
             qa[0],
             m,
@@ -445,18 +416,9 @@ def tcp_session_figure(
         fig = scene_figure(lo=lo, hi=hi, title=title, height=height)
     seg = np.stack([T[:, :3, 3], tips], 1)
     add_path(fig, seg, name="tool at each pose", color=COLORS["tool"], width=7, tag="session/tools")
+    labels = [f"pose {i}" for i in range(n)]
     fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(T[:, :3, 3]),
-            mode="markers+text",
-            name="flange",
-            text=[f"pose {i}" for i in range(n)],
-            textposition="top center",
-            marker=dict(size=3, color=COLORS["joints"]),
-            showlegend=False,
-            meta=_meta("session/flanges"),
-            hoverinfo="text",
-        )
+        _pose_labels(T[:, :3, 3], "flange", "session/flanges", 3, COLORS["joints"], text=labels)
     )
     fig.add_trace(
         _triad_trace(
@@ -482,16 +444,84 @@ def tcp_session_figure(
     return fig
 
 
-def _residual_bar(name: str, color: str, tag: str, xaxis: str = "x", yaxis: str = "y") -> go.Bar:
-    return go.Bar(
-        x=[],
-        y=[],
-        name=name,
-        marker_color=color,
-        meta=_meta(tag),
-        xaxis=xaxis,
-        yaxis=yaxis,
-        hovertemplate=f"{name} %{{y:.4f}}<extra>%{{x}}</extra>",
+def _pose_labels(p, name: str, tag: str, size: int, color: str, **props) -> go.Scatter3d:
+    """Markers at points ``p`` (one per pose) labelled by their ``text``, out of the legend."""
+    marker = dict(size=size, color=color)
+    return tagged_scatter3d(
+        xyz_columns(p),
+        "markers+text",
+        name,
+        tag=tag,
+        textposition="top center",
+        marker=marker,
+        hoverinfo="text",
+        showlegend=False,
+        **props,
+    )
+
+
+def _used_and_left_out(tag: str, name: str, color: str, width: int) -> list:
+    """Empty lines of a calibration app's 3-D view: the poses the fit uses, and those left out."""
+    empty = xyz_columns(np.zeros((0, 3)))
+    used = dict(color=color, width=width)
+    off = dict(color="#bbbbbb", width=width - 2, dash="dash")
+    return [
+        tagged_scatter3d(empty, "lines", f"{name} (poses used)", tag=tag, line=used, **_IN_SCENE),
+        tagged_scatter3d(
+            empty, "lines", f"{name} (poses left out)", tag=f"{tag}_off", line=off, **_IN_SCENE
+        ),
+    ]
+
+
+_IN_SCENE = dict(scene="scene", hoverinfo="name")
+
+
+def _app_figure(prefix: str, traces, bars, *, grid: dict, height, width, half_mm, scene, **axes):
+    """The figure of a calibration app: ``traces`` in the 3-D view of the session (top left),
+    the estimate's ellipsoid (top right), residual bars below.
+
+    ``grid`` holds the subplot titles, the specs of the bottom row and the horizontal spacing;
+    ``bars`` one (label with ``{}`` for the axis, tag part, x axis, y axis) per group of bars.
+    """
+    fig = make_subplots(
+        rows=2,
+        cols=2,
+        row_heights=[0.64, 0.36],
+        vertical_spacing=0.1,
+        horizontal_spacing=grid["spacing"],
+        specs=[[{"type": "scene"}, {"type": "scene"}], grid["bottom"]],
+        subplot_titles=grid["titles"],
+    )
+    for t in traces:
+        fig.add_trace(t)
+    for t in _uncertainty_traces(prefix, np.zeros(3), np.eye(3) * 1e-12, 0.95, scene="scene2"):
+        fig.add_trace(t)
+    for label, part, xaxis, yaxis in bars:
+        for axis, color in zip("xyz", _AXIS_COLORS, strict=True):
+            name = label.format(axis)
+            fig.add_trace(
+                go.Bar(
+                    x=[],
+                    y=[],
+                    name=name,
+                    marker_color=color,
+                    meta=_meta(f"{prefix}/{part}_{axis}"),
+                    xaxis=xaxis,
+                    yaxis=yaxis,
+                    hovertemplate=f"{name} %{{y:.4f}}<extra>%{{x}}</extra>",
+                )
+            )
+    return _chart_layout(
+        fig,
+        height,
+        width=width,
+        uirevision=prefix,
+        barmode="group",
+        margin=dict(l=10, r=10, t=40, b=10),
+        legend=dict(orientation="h", x=0.0, y=-0.08, yanchor="top"),
+        scene=dict(aspectmode="cube", **scene),
+        scene2=_mm_scene(half_mm, f"{prefix}-ellipsoid"),
+        **axes,
     )
 
 
@@ -511,102 +541,57 @@ def tcp_calibration_figure(*, height: int = 760, width: int = 980) -> go.Figure:
 
     Examples
     --------
-    >>> from labkit.plots import trace_by_tag
+    >>> from labkit.plots import trace_tag
     >>> fig = tcp_calibration_figure()
-    >>> trace_by_tag(fig, "tcpcal/res_x").type
-    'bar'
+    >>> [(trace_tag(t), t.type) for t in fig.data][-1]
+    ('tcpcal/res_z', 'bar')
     """
-    fig = make_subplots(
-        rows=2,
-        cols=2,
-        row_heights=[0.64, 0.36],
-        vertical_spacing=0.1,
-        horizontal_spacing=0.03,
-        specs=[[{"type": "scene"}, {"type": "scene"}], [{"type": "xy", "colspan": 2}, None]],
-        subplot_titles=(
+    empty = np.zeros((0, 3))
+    frames = _triad_trace(empty, name="flange frames", tag="tcpcal/frames", width=4)
+    # colours for the most triads the app draws, set once: changing line.color in a batched
+    # FigureWidget update would reset the colour of every other line trace in the batch
+    frames.line.color = _triads_colors(24)
+    frames.scene = "scene"
+    point = dict(size=6, color=COLORS["path"])
+    traces = [
+        *_used_and_left_out("tcpcal/tools", "tool", COLORS["tool"], 7),
+        _pose_labels(empty, "flange", "tcpcal/flanges", 3, "black", text=[], scene="scene"),
+        frames,
+        tagged_scatter3d(
+            xyz_columns(empty),
+            "markers",
+            "touched point",
+            tag="tcpcal/point",
+            marker=point,
+            **_IN_SCENE,
+        ),
+    ]
+    grid = dict(
+        titles=(
             "the session: tool on the point at every pose",
             "TCP estimate − truth [mm], flange frame",
             "residual R_i t + p_i − p of every pose [mm]",
         ),
+        bottom=[{"type": "xy", "colspan": 2}, None],
+        spacing=0.03,
     )
-    empty = np.zeros((0, 3))
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(empty),
-            mode="lines",
-            name="tool (poses used)",
-            line=dict(color=COLORS["tool"], width=7),
-            scene="scene",
-            meta=_meta("tcpcal/tools"),
-            hoverinfo="name",
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(empty),
-            mode="lines",
-            name="tool (poses left out)",
-            line=dict(color="#bbbbbb", width=5, dash="dash"),
-            scene="scene",
-            meta=_meta("tcpcal/tools_off"),
-            hoverinfo="name",
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(empty),
-            mode="markers+text",
-            name="flange",
-            text=[],
-            textposition="top center",
-            marker=dict(size=3, color="black"),
-            scene="scene",
-            meta=_meta("tcpcal/flanges"),
-            hoverinfo="text",
-            showlegend=False,
-        )
-    )
-    tr = _triad_trace(empty, name="flange frames", tag="tcpcal/frames", width=4)
-    # colours for the most triads the app draws, set once: changing line.color in a batched
-    # FigureWidget update would reset the colour of every other line trace in the batch
-    tr.line.color = _triads_colors(24)
-    tr.scene = "scene"
-    fig.add_trace(tr)
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(empty),
-            mode="markers",
-            name="touched point",
-            marker=dict(size=6, color=COLORS["path"]),
-            scene="scene",
-            meta=_meta("tcpcal/point"),
-            hoverinfo="name",
-        )
-    )
-    for t in _uncertainty_traces("tcpcal", np.zeros(3), np.eye(3) * 1e-12, 0.95, scene="scene2"):
-        fig.add_trace(t)
-    for axis, color in zip("xyz", _AXIS_COLORS, strict=True):
-        fig.add_trace(_residual_bar(f"d{axis} [mm]", color, f"tcpcal/res_{axis}"))
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=int(width),
-        barmode="group",
-        margin=dict(l=10, r=10, t=40, b=10),
-        legend=dict(orientation="h", x=0.0, y=-0.08, yanchor="top"),
+    return _app_figure(
+        "tcpcal",
+        traces,
+        [("d{} [mm]", "res", "x", "y")],
+        grid=grid,
+        height=height,
+        width=width,
+        half_mm=0.1,
         scene=dict(
-            aspectmode="cube",
             xaxis_title="x [m]",
             yaxis_title="y [m]",
             zaxis_title="z [m]",
             uirevision="tcpcal-session",
             camera=dict(eye=dict(x=-1.1, y=-1.5, z=0.8)),
         ),
-        scene2=_mm_scene(0.1, "tcpcal-ellipsoid"),
         yaxis=dict(title="residual [mm]", zeroline=True),
-        uirevision="tcpcal",
     )
-    return fig
 
 
 def _sphere_wire(n_lat: int = 5, n_lon: int = 8, m: int = 48) -> np.ndarray:
@@ -647,108 +632,50 @@ def payload_calibration_figure(*, height: int = 760, width: int = 980) -> go.Fig
     >>> trace_by_tag(fig, "paycal/torque_z").yaxis
     'y2'
     """
-    fig = make_subplots(
-        rows=2,
-        cols=2,
-        row_heights=[0.64, 0.36],
-        vertical_spacing=0.1,
-        horizontal_spacing=0.08,
-        specs=[[{"type": "scene"}, {"type": "scene"}], [{"type": "xy"}, {"type": "xy"}]],
-        subplot_titles=(
+    sphere = xyz_columns(_sphere_wire())
+    wire = dict(line=dict(color="#dddddd", width=2), scene="scene", hoverinfo="skip")
+    axis = dict(text=["", "tool axis (flange z)"], line=dict(color=_AXIS_COLORS[2], width=5))
+    traces = [
+        tagged_scatter3d(
+            sphere, "lines", "unit sphere", tag="paycal/sphere", showlegend=False, **wire
+        ),
+        tagged_scatter3d(
+            dict(x=[0.0, 0.0], y=[0.0, 0.0], z=[0.0, 1.3]),
+            "lines+text",
+            "tool axis (flange z)",
+            tag="paycal/tool_axis",
+            showlegend=False,
+            **axis,
+            **_IN_SCENE,
+        ),
+        *_used_and_left_out("paycal/gravity", "gravity", COLORS["path"], 6),
+        _pose_labels(np.zeros((0, 3)), "pose", "paycal/tips", 4, "black", text=[], scene="scene"),
+    ]
+    grid = dict(
+        titles=(
             "gravity direction in the flange frame at every pose",
             "CoG estimate − truth [mm], flange frame",
             "force residuals [N]",
             "torque residuals [N·m]",
         ),
+        bottom=[{"type": "xy"}, {"type": "xy"}],
+        spacing=0.08,
     )
-    empty = np.zeros((0, 3))
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(_sphere_wire()),
-            mode="lines",
-            name="unit sphere",
-            line=dict(color="#dddddd", width=2),
-            scene="scene",
-            meta=_meta("paycal/sphere"),
-            hoverinfo="skip",
-            showlegend=False,
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            x=[0.0, 0.0],
-            y=[0.0, 0.0],
-            z=[0.0, 1.3],
-            mode="lines+text",
-            text=["", "tool axis (flange z)"],
-            name="tool axis (flange z)",
-            line=dict(color=_AXIS_COLORS[2], width=5),
-            scene="scene",
-            meta=_meta("paycal/tool_axis"),
-            hoverinfo="name",
-            showlegend=False,
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(empty),
-            mode="lines",
-            name="gravity (poses used)",
-            line=dict(color=COLORS["path"], width=6),
-            scene="scene",
-            meta=_meta("paycal/gravity"),
-            hoverinfo="name",
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(empty),
-            mode="lines",
-            name="gravity (poses left out)",
-            line=dict(color="#bbbbbb", width=4, dash="dash"),
-            scene="scene",
-            meta=_meta("paycal/gravity_off"),
-            hoverinfo="name",
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            **xyz_columns(empty),
-            mode="markers+text",
-            text=[],
-            name="pose",
-            textposition="top center",
-            marker=dict(size=4, color="black"),
-            scene="scene",
-            meta=_meta("paycal/tips"),
-            hoverinfo="text",
-            showlegend=False,
-        )
-    )
-    for t in _uncertainty_traces("paycal", np.zeros(3), np.eye(3) * 1e-12, 0.95, scene="scene2"):
-        fig.add_trace(t)
-    for axis, color in zip("xyz", _AXIS_COLORS, strict=True):
-        fig.add_trace(_residual_bar(f"df{axis} [N]", color, f"paycal/force_{axis}"))
-    for axis, color in zip("xyz", _AXIS_COLORS, strict=True):
-        fig.add_trace(_residual_bar(f"dτ{axis} [N·m]", color, f"paycal/torque_{axis}", "x2", "y2"))
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=int(width),
-        barmode="group",
-        margin=dict(l=10, r=10, t=40, b=10),
-        legend=dict(orientation="h", x=0.0, y=-0.08, yanchor="top"),
+    return _app_figure(
+        "paycal",
+        traces,
+        [("df{} [N]", "force", "x", "y"), ("dτ{} [N·m]", "torque", "x2", "y2")],
+        grid=grid,
+        height=height,
+        width=width,
+        half_mm=1.0,
         scene=dict(
-            aspectmode="cube",
             xaxis=_fixed_axis([-1.35, 1.35], "x"),
             yaxis=_fixed_axis([-1.35, 1.35], "y"),
             zaxis=_fixed_axis([-1.35, 1.35], "z"),
             uirevision="paycal-gravity",
             camera=dict(eye=dict(x=1.4, y=-1.4, z=0.9)),
         ),
-        scene2=_mm_scene(1.0, "paycal-ellipsoid"),
         yaxis=dict(title="[N]"),
         yaxis2=dict(title="[N·m]"),
-        uirevision="paycal",
     )
-    return fig

@@ -14,22 +14,26 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .. import collision
-from .._checks import as_float_array, check_joints, check_points
+from .._checks import as_float_array, check_shape, check_vector
 from ..collision import Needle, link_capsules, report_segment_sphere, segment_sphere_distance
 from ..robots import UR5E, RobotModel, get_model
+from ._meshes import capsule_mesh
 from ._robot import _add_base, add_robot
 from ._scene import (
-    _LIGHT_POSITION,
-    _LIGHTING,
+    _LEGEND_ABOVE,
     COLORS,
+    _chart_layout,
     _check_fig,
-    _merge,
+    _margin,
+    _mesh3d,
+    _mesh_columns,
     _meta,
+    _trace2d,
     add_box,
     add_frame,
     add_plane,
-    capsule_mesh,
     scene_figure,
+    tagged_scatter3d,
     xyz_columns,
 )
 
@@ -65,6 +69,17 @@ def _highlight_set(highlight, n: int, name: str = "highlight") -> set:
     return out
 
 
+def _capsule_model(q, model, tcp, tool_radius, highlight):
+    """The capsules at ``q``, their mesh columns and one colour per triangle."""
+    caps = link_capsules(check_vector(q, "q", 6), model, tcp=tcp, tool_radius=tool_radius)
+    n_links = len(caps.names)
+    hi = _highlight_set(highlight, n_links)
+    v, f = capsule_mesh(caps.p1, caps.p2, caps.radius, n=_CAPSULE_SIDES, n_lat=_CAPSULE_LAT)
+    colors = [HIGHLIGHT_COLOR if i in hi else CAPSULE_COLORS[i] for i in range(n_links)]
+    face = np.repeat(np.array(colors, dtype=object), f.shape[0]).tolist()
+    return caps, _mesh_columns(v, f), face
+
+
 def capsule_trace_data(
     q,
     model: RobotModel | str = UR5E,
@@ -81,7 +96,7 @@ def capsule_trace_data(
     Parameters
     ----------
     q : array_like, shape (6,)
-        Joint angles [rad].
+        Joint angles [rad] at which the capsules are placed.
     model : RobotModel or str, optional
     tcp : array_like, shape (6,) or (4, 4), optional
         Flange-to-TCP offset; adds the tool capsule (:func:`labkit.collision.link_capsules`).
@@ -105,18 +120,8 @@ def capsule_trace_data(
     >>> d["capsules/mesh"]["facecolor"][2 * 144]
     '#d62728'
     """
-    m = get_model(model)
-    qa = check_joints(q, "q")
-    if qa.shape != (6,):
-        raise ValueError(f"q: expected shape (6,) (one configuration), got {qa.shape}")
-    caps = link_capsules(qa, m, tcp=tcp, tool_radius=tool_radius)
-    n_links = len(caps.names)
-    hi = _highlight_set(highlight, n_links)
-    v, f = capsule_mesh(caps.p1, caps.p2, caps.radius, n=_CAPSULE_SIDES, n_lat=_CAPSULE_LAT)
-    verts, _ = _merge(v, f)
-    colors = [HIGHLIGHT_COLOR if i in hi else CAPSULE_COLORS[i] for i in range(n_links)]
-    face = np.repeat(np.array(colors, dtype=object), f.shape[0]).tolist()
-    return {f"{key}/mesh": {**xyz_columns(verts), "facecolor": face}}
+    _, cols, face = _capsule_model(q, model, tcp, tool_radius, highlight)
+    return {f"{key}/mesh": {**{a: cols[a] for a in "xyz"}, "facecolor": face}}
 
 
 def add_link_capsules(
@@ -140,7 +145,7 @@ def add_link_capsules(
     ----------
     fig : go.Figure
     q : array_like, shape (6,)
-        Joint angles [rad].
+        Joint angles [rad] of the arm the capsules cover.
     model, tcp, tool_radius, highlight, key
         As in :func:`capsule_trace_data`.
     name : str, optional
@@ -149,7 +154,8 @@ def add_link_capsules(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` plus the mesh ``"<key>/mesh"``, coloured per capsule.
 
     Examples
     --------
@@ -159,34 +165,12 @@ def add_link_capsules(
     ('capsules/mesh', 'tool, r = 45.0 mm')
     """
     _check_fig(fig)
-    m = get_model(model)
-    data = capsule_trace_data(q, m, tcp=tcp, tool_radius=tool_radius, highlight=highlight, key=key)[
-        f"{key}/mesh"
-    ]
-    caps = link_capsules(check_joints(q, "q"), m, tcp=tcp, tool_radius=tool_radius)
-    v, f = capsule_mesh(caps.p1, caps.p2, caps.radius, n=_CAPSULE_SIDES, n_lat=_CAPSULE_LAT)
-    _, faces = _merge(v, f)
+    caps, cols, face = _capsule_model(q, model, tcp, tool_radius, highlight)
     labels = [f"{nm}, r = {1000 * r:.1f} mm" for nm, r in zip(caps.names, caps.radius, strict=True)]
-    hover = np.repeat(np.array(labels, dtype=object), v.shape[-2]).tolist()
+    hover = np.repeat(np.array(labels, dtype=object), len(cols["x"]) // len(labels)).tolist()
+    style = dict(facecolor=face, opacity=float(opacity), flatshading=False)
     fig.add_trace(
-        go.Mesh3d(
-            x=data["x"],
-            y=data["y"],
-            z=data["z"],
-            i=faces[:, 0].astype(np.int32),
-            j=faces[:, 1].astype(np.int32),
-            k=faces[:, 2].astype(np.int32),
-            facecolor=data["facecolor"],
-            opacity=float(opacity),
-            name=name,
-            meta=_meta(f"{key}/mesh"),
-            hovertext=hover,
-            hoverinfo="text",
-            showlegend=True,
-            flatshading=False,
-            lighting=_LIGHTING,
-            lightposition=_LIGHT_POSITION,
-        )
+        _mesh3d(cols, name=name, tag=f"{key}/mesh", hovertext=hover, hoverinfo="text", **style)
     )
     return fig
 
@@ -208,14 +192,7 @@ def _check_needles(needles) -> list:
 def _merged_mesh(p0, p1, radius, n_items: int) -> dict:
     if n_items == 0:
         return {"x": [], "y": [], "z": [], "i": [], "j": [], "k": []}
-    v, f = capsule_mesh(p0, p1, np.maximum(radius, 1e-5), n=10, n_lat=3)
-    verts, faces = _merge(v, f)
-    return {
-        **xyz_columns(verts),
-        "i": faces[:, 0].astype(np.int32),
-        "j": faces[:, 1].astype(np.int32),
-        "k": faces[:, 2].astype(np.int32),
-    }
+    return _mesh_columns(*capsule_mesh(p0, p1, np.maximum(radius, 1e-5), n=10, n_lat=3))
 
 
 def needle_trace_data(needles, *, highlight=None, key: str = "needles") -> dict:
@@ -284,7 +261,9 @@ def add_needles(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with ``<key>/axis<j>`` for each needle, then ``<key>/capsules`` and
+        ``<key>/spheres``.
 
     Examples
     --------
@@ -300,39 +279,18 @@ def add_needles(
         raise ValueError(f"names: expected {len(items)} labels, got {len(names)}")
     data = needle_trace_data(items, highlight=highlight, key=key)
     for j in range(len(items)):
-        d = data[f"{key}/axis{j}"]
+        tag = f"{key}/axis{j}"
         label = f"needle {j + 1}" if names is None else str(names[j])
-        fig.add_trace(
-            go.Scatter3d(
-                x=d["x"],
-                y=d["y"],
-                z=d["z"],
-                mode="lines",
-                name=label,
-                meta=_meta(f"{key}/axis{j}"),
-                hoverinfo="name",
-                line=dict(color=d["line"]["color"], width=7),
-            )
-        )
+        line = dict(color=data[tag]["line"]["color"], width=7)
+        cols = {a: data[tag][a] for a in "xyz"}
+        fig.add_trace(tagged_scatter3d(cols, "lines", label, tag=tag, hoverinfo="name", line=line))
     for part, label, color, opacity in (
         ("capsules", "needles (exact capsules)", COLORS["obstacle"], 0.35),
         ("spheres", "needles (the report's spheres)", "#e7ba52", 0.8),
     ):
-        d = data[f"{key}/{part}"]
-        fig.add_trace(
-            go.Mesh3d(
-                **d,
-                name=label,
-                color=color,
-                opacity=opacity,
-                meta=_meta(f"{key}/{part}"),
-                hoverinfo="name",
-                showlegend=True,
-                lighting=_LIGHTING,
-                lightposition=_LIGHT_POSITION,
-                visible=True if part == "capsules" or spheres else "legendonly",
-            )
-        )
+        visible = True if part == "capsules" or spheres else "legendonly"
+        style = dict(color=color, opacity=opacity, visible=visible)
+        fig.add_trace(_mesh3d(data[f"{key}/{part}"], name=label, tag=f"{key}/{part}", **style))
     return fig
 
 
@@ -353,9 +311,7 @@ def closest_pair_data(points, *, key: str = "closest") -> dict:
     >>> closest_pair_data(np.full((2, 3), np.nan))["closest/pair"]["x"].shape
     (0,)
     """
-    p = as_float_array(points, "points")
-    if p.shape != (2, 3):
-        raise ValueError(f"points: expected shape (2, 3), got {p.shape}")
+    p = check_shape(points, "points", (2, 3), finite=False)
     return {f"{key}/pair": xyz_columns(p if np.isfinite(p).all() else np.zeros((0, 3)))}
 
 
@@ -366,7 +322,8 @@ def add_closest_pair(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with the trace ``"<key>/pair"`` (empty while ``points`` are NaN).
 
     Examples
     --------
@@ -377,17 +334,10 @@ def add_closest_pair(
     """
     _check_fig(fig)
     d = closest_pair_data(points, key=key)[f"{key}/pair"]
-    fig.add_trace(
-        go.Scatter3d(
-            **d,
-            mode="lines+markers",
-            name=name,
-            meta=_meta(f"{key}/pair"),
-            hoverinfo="name",
-            line=dict(color=color, width=8),
-            marker=dict(size=4, color=color),
-        )
+    style = dict(
+        hoverinfo="name", line=dict(color=color, width=8), marker=dict(size=4, color=color)
     )
+    fig.add_trace(tagged_scatter3d(d, "lines+markers", name, tag=f"{key}/pair", **style))
     return fig
 
 
@@ -407,7 +357,8 @@ def add_patient(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` and the patient in it, tagged ``tag``.
 
     Examples
     --------
@@ -417,39 +368,75 @@ def add_patient(
     'scene/patient'
     """
     _check_fig(fig)
-    if isinstance(patient, collision.Box):
+    if not isinstance(patient, collision.Box | collision.Rectangle | collision.Plane):
+        raise TypeError(
+            f"patient: expected a labkit.collision Box, Rectangle or Plane, got "
+            f"{type(patient).__name__}"
+        )
+    if patient.batch_shape != ():
+        raise ValueError(
+            f"patient: expected a single obstacle, got a batch of shape {patient.batch_shape}"
+        )
+    style = dict(color=COLORS["plane"], opacity=0.35) if isinstance(patient, collision.Box) else {}
+    (part,) = _single_obstacles(patient)
+    _add_flat_obstacle(fig, patient, part, plane_size=plane_size, name=name, tag=tag, **style)
+    return fig
+
+
+_OBSTACLE_CORE = {
+    "p1": 1,
+    "p2": 1,
+    "radius": 0,
+    "center": 1,
+    "point": 1,
+    "normal": 1,
+    "half_u": 1,
+    "half_v": 1,
+    "half_extents": 1,
+    "rotation": 2,
+}
+
+
+def _single_obstacles(obstacle):
+    """The single obstacles of a (possibly batched) obstacle: yields {field: array} per item."""
+    shape = obstacle.batch_shape
+    fields = {
+        name: np.asarray(getattr(obstacle, name))
+        for name in _OBSTACLE_CORE
+        if isinstance(getattr(obstacle, name, None), np.ndarray)
+    }
+    full = {
+        name: np.broadcast_to(arr, shape + arr.shape[arr.ndim - _OBSTACLE_CORE[name] :])
+        for name, arr in fields.items()
+    }
+    for idx in np.ndindex(shape):  # obstacles of one kind: a handful, drawn one by one
+        yield {name: arr[idx] for name, arr in full.items()}
+
+
+def _add_flat_obstacle(fig, obstacle, part: dict, *, plane_size, **style):
+    """Draw one Box, Rectangle or Plane ``part`` (of :func:`_single_obstacles`) of ``obstacle``.
+
+    A box is drawn in its own frame, a rectangle as the plane patch it spans, an unbounded plane
+    as a ``plane_size`` patch around its point; ``style`` goes to :func:`add_box` or
+    :func:`add_plane`. Returns False for any other kind (nothing drawn).
+    """
+    if isinstance(obstacle, collision.Box):
         T = np.eye(4)
-        T[:3, :3], T[:3, 3] = patient.rotation, patient.center
-        return add_box(
-            fig,
-            -patient.half_extents,
-            patient.half_extents,
-            T=T,
-            name=name,
-            color=COLORS["plane"],
-            opacity=0.35,
-            tag=tag,
-        )
-    if isinstance(patient, collision.Rectangle):
-        hu, hv = patient.half_u, patient.half_v
-        return add_plane(
-            fig,
-            patient.center,
-            np.cross(hu, hv),
-            x_axis=hu,
-            name=name,
-            tag=tag,
-            size=(2 * float(np.linalg.norm(hu)), 2 * float(np.linalg.norm(hv))),
-        )
-    if isinstance(patient, collision.Plane):
-        return add_plane(fig, patient.point, patient.normal, size=plane_size, name=name, tag=tag)
-    raise TypeError(
-        f"patient: expected a labkit.collision Box, Rectangle or Plane, got "
-        f"{type(patient).__name__}"
-    )
+        T[:3, :3], T[:3, 3] = part["rotation"], part["center"]
+        add_box(fig, -part["half_extents"], part["half_extents"], T=T, **style)
+    elif isinstance(obstacle, collision.Rectangle):
+        hu, hv = part["half_u"], part["half_v"]
+        size = (2 * float(np.linalg.norm(hu)), 2 * float(np.linalg.norm(hv)))
+        add_plane(fig, part["center"], np.cross(hu, hv), x_axis=hu, size=size, **style)
+    elif isinstance(obstacle, collision.Plane):
+        add_plane(fig, part["point"], part["normal"], size=plane_size, **style)
+    else:
+        return False
+    return True
 
 
 def _mm_values(values, name: str, n: int) -> np.ndarray:
+    """``n`` values [m] (any shape) as a flat array [mm]."""
     v = as_float_array(values, name).reshape(-1)
     if v.shape != (n,):
         raise ValueError(f"{name}: expected {n} values, got {v.shape[0]}")
@@ -563,18 +550,21 @@ def link_clearance_figure(
                 hovertemplate="%{x}: %{y:.1f} mm<extra>" + label + "</extra>",
             )
         )
-    fig.update_layout(
-        template="plotly_white",
-        barmode="group",
-        height=int(height),
+    return _clearance_layout(fig, height, width, title, barmode="group")
+
+
+def _clearance_layout(fig, height, width, title, **layout):
+    """Lay out a clearance chart: y in mm with a bold zero line, the legend above."""
+    return _chart_layout(
+        fig,
+        height,
+        width=width,
         title=title,
-        width=None if width is None else int(width),
-        uirevision="labkit",
-        margin=dict(l=60, r=10, t=40 if title else 10, b=40),
+        margin=_margin(title),
         yaxis=dict(title="clearance [mm]", zeroline=True, zerolinewidth=2, zerolinecolor="#444"),
-        legend=dict(orientation="h", x=0, y=1.02, yanchor="bottom"),
+        legend=_LEGEND_ABOVE,
+        **layout,
     )
-    return fig
 
 
 def trajectory_clearance_figure(
@@ -633,62 +623,22 @@ def trajectory_clearance_figure(
     palette = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
     for k, label in enumerate(labels):
         color = COLORS["plane"] if "patient" in label else palette[k % len(palette)]
+        style = dict(line=dict(color=color), marker=dict(size=5))
         fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=1000.0 * c[:, k],
-                mode="lines+markers",
-                name=label,
-                meta=_meta(f"{key}/{k}"),
-                line=dict(color=color),
-                marker=dict(size=5),
-            )
+            _trace2d(x, 1000.0 * c[:, k], "lines+markers", label, tag=f"{key}/{k}", **style)
         )
-    if self_clearance is not None:
-        fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=_mm_values(self_clearance, "self_clearance", x.size),
-                mode="lines",
-                name="arm to itself",
-                meta=_meta(f"{key}/self"),
-                line=dict(color="#7f7f7f", dash="dot"),
-            )
-        )
-    if report is not None:
-        fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=_mm_values(report, "report", x.size),
-                mode="lines",
-                name="the report's measure",
-                meta=_meta(f"{key}/report"),
-                line=dict(color="#b0b0b0", dash="dash", width=3),
-            )
-        )
-    fig.add_trace(
-        go.Scatter(
-            x=[],
-            y=[],
-            mode="lines",
-            name="shown step",
-            meta=_meta(f"{key}/now"),
-            line=dict(color="black", width=1),
-            showlegend=False,
-            hoverinfo="skip",
-        )
-    )
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        title=title,
-        width=None if width is None else int(width),
-        uirevision="labkit",
-        margin=dict(l=60, r=10, t=40 if title else 10, b=40),
-        xaxis=dict(title="time step", dtick=1 if x.size <= 25 else None),
-        yaxis=dict(title="clearance [mm]", zeroline=True, zerolinewidth=2, zerolinecolor="#444"),
-        legend=dict(orientation="h", x=0, y=1.02, yanchor="bottom"),
-    )
+    dot, dash = dict(color="#7f7f7f", dash="dot"), dict(color="#b0b0b0", dash="dash", width=3)
+    for part, arg, values, label, line in (
+        ("self", "self_clearance", self_clearance, "arm to itself", dot),
+        ("report", "report", report, "the report's measure", dash),
+    ):
+        if values is not None:
+            y = _mm_values(values, arg, x.size)
+            fig.add_trace(_trace2d(x, y, "lines", label, tag=f"{key}/{part}", line=line))
+    cursor = dict(line=dict(color="black", width=1), showlegend=False, hoverinfo="skip")
+    fig.add_trace(_trace2d([], [], "lines", "shown step", tag=f"{key}/now", **cursor))
+    xaxis = dict(title="time step", dtick=1 if x.size <= 25 else None)
+    _clearance_layout(fig, height, width, title, xaxis=xaxis)
     if first_collision is not None:
         k = int(first_collision)
         fig.add_vline(x=k, line=dict(color=HIGHLIGHT_COLOR, width=2, dash="dash"))
@@ -757,11 +707,7 @@ def segment_sphere_section_figure(
     >>> [t.name for t in fig.data][2:]
     ['the report: 48.47 mm', 'true clearance: 1.00 mm']
     """
-    a, b, c = (check_points(x, n) for x, n in ((p1, "p1"), (p2, "p2"), (center, "center")))
-    if a.shape != (3,) or b.shape != (3,) or c.shape != (3,):
-        raise ValueError(
-            f"p1, p2, center: expected shape (3,), got {a.shape}, {b.shape}, {c.shape}"
-        )
+    a, b, c = (check_vector(x, n, 3) for x, n in ((p1, "p1"), (p2, "p2"), (center, "center")))
     r = float(as_float_array(radius, "radius"))
     length = float(np.linalg.norm(b - a))
     if not r > 0 or length <= 0:
@@ -784,31 +730,14 @@ def segment_sphere_section_figure(
     cp = segment_sphere_distance(a, b, c, r, return_points=True)
     fig = go.Figure()
     t = np.linspace(0.0, 2.0 * np.pi, 97)
-    fig.add_trace(
-        go.Scatter(
-            x=scale * r * np.cos(t),
-            y=scale * r * np.sin(t),
-            mode="lines",
-            fill="toself",
-            name="sphere",
-            meta=_meta("section/sphere"),
-            line=dict(color="#e7ba52"),
-            hoverinfo="name",
-        )
+    circle = scale * r * np.stack([np.cos(t), np.sin(t)], -1)
+    _add_section_line(
+        fig, circle, "lines", "sphere", "sphere", dict(color="#e7ba52"), fill="toself"
     )
     seg = flat(np.stack([a, b]))
-    fig.add_trace(
-        go.Scatter(
-            x=seg[:, 0],
-            y=seg[:, 1],
-            mode="lines+markers",
-            name="segment",
-            meta=_meta("section/segment"),
-            line=dict(color="#1f77b4", width=3),
-            text=["p1", "p2"],
-            hoverinfo="text",
-        )
-    )
+    line = dict(color="#1f77b4", width=3)
+    text = dict(text=["p1", "p2"], hoverinfo="text")
+    _add_section_line(fig, seg, "lines+markers", "segment", "segment", line, **text)
     bq, cq = 2.0 * length * (e1 @ w), w @ w - r * r  # a u^2 + bq u + cq = 0 with a = length^2
     disc = bq * bq - 4.0 * length**2 * cq
     if rep > 0 and disc >= 0:  # only the line meets the sphere: end point to the nearest root
@@ -822,40 +751,29 @@ def segment_sphere_section_figure(
     else:
         ends = np.zeros((0, 3))
     pts = flat(ends) if len(ends) else np.zeros((0, 2))
-    fig.add_trace(
-        go.Scatter(
-            x=pts[:, 0],
-            y=pts[:, 1],
-            mode="lines+markers",
-            name=f"the report: {scale * rep:.2f} {unit}",
-            meta=_meta("section/report"),
-            hoverinfo="name",
-            line=dict(color="#7f7f7f", dash="dash", width=2),
-        )
-    )
+    report = f"the report: {scale * rep:.2f} {unit}"
+    line = dict(color="#7f7f7f", dash="dash", width=2)
+    _add_section_line(fig, pts, "lines+markers", report, "report", line)
     tp = flat(np.stack([cp.point_a, cp.point_b]))
-    fig.add_trace(
-        go.Scatter(
-            x=tp[:, 0],
-            y=tp[:, 1],
-            mode="lines+markers",
-            name=f"true clearance: {scale * float(cp.distance):.2f} {unit}",
-            meta=_meta("section/true"),
-            hoverinfo="name",
-            line=dict(color=HIGHLIGHT_COLOR, width=3),
-        )
-    )
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
+    true = f"true clearance: {scale * float(cp.distance):.2f} {unit}"
+    line = dict(color=HIGHLIGHT_COLOR, width=3)
+    _add_section_line(fig, tp, "lines+markers", true, "true", line)
+    return _chart_layout(
+        fig,
+        height,
         title=title,
-        margin=dict(l=60, r=10, t=40 if title else 10, b=40),
-        uirevision="labkit",
+        margin=_margin(title),
         xaxis=dict(title=f"along the segment [{unit}]", zeroline=False),
         yaxis=dict(title=f"across [{unit}]", scaleanchor="x", scaleratio=1, zeroline=False),
-        legend=dict(orientation="h", x=0, y=1.02, yanchor="bottom"),
+        legend=_LEGEND_ABOVE,
     )
-    return fig
+
+
+def _add_section_line(fig, p2d, mode: str, name: str, part: str, line: dict, **props) -> None:
+    """Add the points ``p2d`` (m, 2) of a section figure as the trace ``section/<part>``."""
+    props = {"hoverinfo": "name", **props}
+    tr = _trace2d(p2d[:, 0], p2d[:, 1], mode, name, tag=f"section/{part}", line=line, **props)
+    fig.add_trace(tr)
 
 
 def capsule_label_data(
@@ -869,10 +787,7 @@ def capsule_label_data(
     >>> d["text"][2], len(d["x"])
     ('upper_arm 54 mm', 8)
     """
-    qa = check_joints(q, "q")
-    if qa.shape != (6,):
-        raise ValueError(f"q: expected shape (6,) (one configuration), got {qa.shape}")
-    caps = link_capsules(qa, model, tcp=tcp, tool_radius=tool_radius)
+    caps = link_capsules(check_vector(q, "q", 6), model, tcp=tcp, tool_radius=tool_radius)
     toward = np.array([-0.85, -1.3, 0.5]) / np.linalg.norm([-0.85, -1.3, 0.5])  # scene_figure's
     mid = (caps.p1 + caps.p2) / 2 + (caps.radius[:, None] + 0.02) * toward
     text = [f"{n} {1000 * r:.0f} mm" for n, r in zip(caps.names, caps.radius, strict=True)]
@@ -901,7 +816,7 @@ def collision_scene_figure(
     Parameters
     ----------
     q : array_like, shape (6,)
-        Joint angles [rad].
+        Joint angles [rad] of the capsule model drawn.
     needles : sequence of labkit.collision.Needle, optional
         Drawn by :func:`add_needles`.
     patient : labkit.collision.Box, Rectangle or Plane, optional

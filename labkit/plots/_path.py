@@ -17,17 +17,20 @@ from .._checks import as_float_array, check_joints, check_points
 from ..kinematics import fk
 from ..path import ARC_STATUS, ArcSearch, distance_to_arc, report_arc_distance
 from ..robots import UR5E, RobotModel, get_model
+from ._collision import _add_flat_obstacle, _mm_values, _single_obstacles
 from ._robot import robot_figure
 from ._scene import (
+    _LEGEND_ABOVE,
     COLORS,
+    _chart_layout,
     _check_fig,
+    _margin,
     _meta,
-    add_box,
+    _trace2d,
     add_capsule,
     add_frame,
     add_path,
-    add_plane,
-    add_sphere,
+    tagged_scatter3d,
 )
 
 
@@ -41,36 +44,6 @@ def obstacle_label(obstacles, k: int) -> str:
     'obstacles[0] (Rectangle)'
     """
     return f"obstacles[{int(k)}] ({type(obstacles[int(k)]).__name__})"
-
-
-_OBSTACLE_CORE = {
-    "p1": 1,
-    "p2": 1,
-    "radius": 0,
-    "center": 1,
-    "point": 1,
-    "normal": 1,
-    "half_u": 1,
-    "half_v": 1,
-    "half_extents": 1,
-    "rotation": 2,
-}
-
-
-def _single_obstacles(obstacle):
-    """The single obstacles of a (possibly batched) obstacle: yields {field: array} per item."""
-    shape = obstacle.batch_shape
-    fields = {
-        name: np.asarray(getattr(obstacle, name))
-        for name in _OBSTACLE_CORE
-        if isinstance(getattr(obstacle, name, None), np.ndarray)
-    }
-    full = {
-        name: np.broadcast_to(arr, shape + arr.shape[arr.ndim - _OBSTACLE_CORE[name] :])
-        for name, arr in fields.items()
-    }
-    for idx in np.ndindex(shape):  # obstacles of one kind: a handful, drawn one by one
-        yield {name: arr[idx] for name, arr in full.items()}
 
 
 def add_scene_obstacles(
@@ -97,7 +70,9 @@ def add_scene_obstacles(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with the traces ``"<key>/<k>"``: one per obstacle, or one per item of a batch of
+        planes, rectangles or boxes (only the first in the legend).
 
     Examples
     --------
@@ -121,65 +96,16 @@ def add_scene_obstacles(
         label = obstacle_label(obs, k) if names is None else str(names[k])
         tag = f"{key}/{k}"
         start = len(fig.data)
-        if isinstance(o, collision.Capsule):  # a batch of capsules or spheres is one mesh
+        if isinstance(o, collision.Capsule | collision.Sphere):  # a batch of them is one mesh
+            ends = (o.p1, o.p2) if isinstance(o, collision.Capsule) else (o.center, o.center)
+            r = np.maximum(o.radius, 1e-4)
             add_capsule(
-                fig,
-                o.p1,
-                o.p2,
-                np.maximum(o.radius, 1e-4),
-                name=label,
-                color=COLORS["obstacle"],
-                opacity=opacity,
-                tag=tag,
+                fig, *ends, r, name=label, color=COLORS["obstacle"], opacity=opacity, tag=tag
             )
             continue
-        if isinstance(o, collision.Sphere):
-            add_sphere(
-                fig,
-                o.center,
-                np.maximum(o.radius, 1e-4),
-                name=label,
-                color=COLORS["obstacle"],
-                opacity=opacity,
-                tag=tag,
-            )
-            continue
+        style = dict(name=label, opacity=opacity if isinstance(o, collision.Box) else 0.35, tag=tag)
         for part in _single_obstacles(o):
-            if isinstance(o, collision.Plane):
-                add_plane(
-                    fig,
-                    part["point"],
-                    part["normal"],
-                    size=plane_size,
-                    name=label,
-                    opacity=0.35,
-                    tag=tag,
-                )
-            elif isinstance(o, collision.Rectangle):
-                hu, hv = part["half_u"], part["half_v"]
-                add_plane(
-                    fig,
-                    part["center"],
-                    np.cross(hu, hv),
-                    x_axis=hu,
-                    name=label,
-                    size=(2 * float(np.linalg.norm(hu)), 2 * float(np.linalg.norm(hv))),
-                    opacity=0.35,
-                    tag=tag,
-                )
-            elif isinstance(o, collision.Box):
-                T = np.eye(4)
-                T[:3, :3], T[:3, 3] = part["rotation"], part["center"]
-                add_box(
-                    fig,
-                    -part["half_extents"],
-                    part["half_extents"],
-                    T=T,
-                    name=label,
-                    opacity=opacity,
-                    tag=tag,
-                )
-            else:
+            if not _add_flat_obstacle(fig, o, part, plane_size=plane_size, **style):
                 raise TypeError(f"obstacles[{k}]: cannot draw a {type(o).__name__}")
         for t in fig.data[start + 1 :]:  # one legend entry per obstacle
             t.showlegend = False
@@ -247,18 +173,11 @@ def planning_figure(
     qa = check_joints(q, "q")
     p = fk(qa, m, tcp=tcp)[None, :3, 3] if path is None else check_points(path, "path")
     add_path(fig, p, name="TCP path", tag="plan/path", markers=True)
+    line, marker = dict(color="#e377c2", width=6, dash="dot"), dict(size=3, color="#e377c2")
+    empty = dict(x=[], y=[], z=[])
+    style = dict(hoverinfo="name", line=line, marker=marker)
     fig.add_trace(
-        go.Scatter3d(
-            x=[],
-            y=[],
-            z=[],
-            mode="lines+markers",
-            name="closest pair",
-            meta=_meta("plan/closest"),
-            hoverinfo="name",
-            line=dict(color="#e377c2", width=6, dash="dot"),
-            marker=dict(size=3, color="#e377c2"),
-        )
+        tagged_scatter3d(empty, "lines+markers", "closest pair", tag="plan/closest", **style)
     )
     if goal is not None:
         add_frame(fig, goal, name="goal frame", scale=0.08, tag="plan/goal")
@@ -306,16 +225,14 @@ def clearance_figure(
     >>> [float(v) for v in fig.data[0].y]
     [30.0, 10.0, 20.0]
     """
-    fig = go.Figure()
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
+    fig = _chart_layout(
+        go.Figure(),
+        height,
         title=title,
-        margin=dict(l=60, r=10, t=40 if title else 10, b=40),
+        margin=_margin(title),
         xaxis_title=x_title,
         yaxis_title="clearance [mm]",
-        uirevision="labkit",
-        legend=dict(orientation="h", x=0, y=1.02, yanchor="bottom"),
+        legend=_LEGEND_ABOVE,
     )
     for trace in _clearance_traces(x, clearance, self_clearance, margin):
         fig.add_trace(trace)
@@ -332,44 +249,18 @@ def _clearance_traces(x, clearance, self_clearance, margin, **kw) -> list:
         xs.size,
     )
     mg = 1000.0 * float(as_float_array(margin, "margin"))
+    ends = ([xs[0], xs[-1]], [mg, mg]) if xs.size else ([], [])
+    obstacles = dict(marker=dict(size=4), line=dict(color=COLORS["obstacle"]), **kw)
+    itself = dict(line=dict(color="#7f7f7f", dash="dot"), **kw)
+    margin_line = dict(line=dict(color=COLORS["path"], dash="dash"), **kw)
+    now = dict(marker=dict(size=12, color="black", symbol="diamond"), **kw)
     return [
-        go.Scatter(
-            x=xs,
-            y=c,
-            mode="lines+markers",
-            name="arm to obstacles",
-            meta=_meta("clearance/obstacles"),
-            marker=dict(size=4),
-            line=dict(color=COLORS["obstacle"]),
-            **kw,
+        _trace2d(
+            xs, c, "lines+markers", "arm to obstacles", tag="clearance/obstacles", **obstacles
         ),
-        go.Scatter(
-            x=xs,
-            y=s,
-            mode="lines",
-            name="arm to itself",
-            meta=_meta("clearance/self"),
-            line=dict(color="#7f7f7f", dash="dot"),
-            **kw,
-        ),
-        go.Scatter(
-            x=[xs[0], xs[-1]] if xs.size else [],
-            y=[mg, mg] if xs.size else [],
-            mode="lines",
-            name=f"margin {mg:g} mm",
-            meta=_meta("clearance/margin"),
-            line=dict(color=COLORS["path"], dash="dash"),
-            **kw,
-        ),
-        go.Scatter(
-            x=[],
-            y=[],
-            mode="markers",
-            name="shown sample",
-            meta=_meta("clearance/now"),
-            marker=dict(size=12, color="black", symbol="diamond"),
-            **kw,
-        ),
+        _trace2d(xs, s, "lines", "arm to itself", tag="clearance/self", **itself),
+        _trace2d(*ends, "lines", f"margin {mg:g} mm", tag="clearance/margin", **margin_line),
+        _trace2d([], [], "markers", "shown sample", tag="clearance/now", **now),
     ]
 
 
@@ -400,7 +291,8 @@ def add_clearance_panel(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig``, its scene on top and :func:`clearance_figure`'s four traces on 2-D axes below.
 
     Examples
     --------
@@ -453,10 +345,8 @@ def add_clearance_panel(
 
 def _clearance_mm(values, name: str, n: int) -> np.ndarray:
     """[m] -> [mm] for plotting; inf (no obstacles) becomes NaN (nothing to draw)."""
-    v = as_float_array(values, name).reshape(-1)
-    if v.size != n:
-        raise ValueError(f"{name}: expected {n} values (one per x), got {v.size}")
-    return np.where(np.isfinite(v), 1000.0 * v, np.nan)
+    v = _mm_values(values, name, n)
+    return np.where(np.isfinite(v), v, np.nan)
 
 
 def arc_search_figure(
@@ -546,22 +436,15 @@ def arc_search_figure(
         if result.found
         else ([], [])
     )
-    fig.add_trace(
-        go.Scatter(
-            x=chosen[0],
-            y=chosen[1],
-            mode="markers",
-            name="chosen arc",
-            meta=_meta("search/chosen"),
-            hoverinfo="name",
-            marker=dict(symbol="star", size=16, color="gold", line=dict(color="black", width=1)),
-        )
-    )
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
+    star = dict(symbol="star", size=16, color="gold", line=dict(color="black", width=1))
+    style = dict(hoverinfo="name", marker=star)
+    fig.add_trace(_trace2d(*chosen, "markers", "chosen arc", tag="search/chosen", **style))
+    _chart_layout(
+        fig,
+        height,
+        uirevision=None,
         title=title,
-        margin=dict(l=60, r=10, t=40 if title else 10, b=50),
+        margin=_margin(title, bottom=50),
         xaxis_title="plane angle [°]",
         yaxis_title="arc height h [mm]",
         plot_bgcolor="#d0d0d0",
@@ -636,67 +519,28 @@ def arc_distance_figure(
 
     tx, ty = segments(q, true.point[:, [0, 2]])
     rx, ry = segments(q, l_rep)
+    black, grey = dict(color="black", width=2), dict(color="#7f7f7f", dash="dash")
+    green = dict(line=dict(color="#2ca02c", width=3), marker=dict(size=7, color="#2ca02c"))
+    red = dict(color=COLORS["path"])
+    red = dict(line=dict(**red, width=2, dash="dot"), marker=dict(**red, size=8, symbol="x"))
+    points = dict(size=9, color=COLORS["points"])
+    chord = ([a2[0], b2[0]], [a2[1], b2[1]])
     fig = go.Figure()
+    fig.add_trace(_trace2d(cx, cy, "lines", "curve y = h sin t + B", tag="arc/curve", line=black))
+    fig.add_trace(_trace2d(*chord, "lines", "chord a-b", tag="arc/chord", line=grey))
+    fig.add_trace(_trace2d(tx, ty, "lines+markers", "true closest point", tag="arc/true", **green))
     fig.add_trace(
-        go.Scatter(
-            x=cx,
-            y=cy,
-            mode="lines",
-            name="curve y = h sin t + B",
-            meta=_meta("arc/curve"),
-            line=dict(color="black", width=2),
-        )
+        _trace2d(rx, ry, "lines+markers", "report's construction", tag="arc/report", **red)
     )
-    fig.add_trace(
-        go.Scatter(
-            x=[a2[0], b2[0]],
-            y=[a2[1], b2[1]],
-            mode="lines",
-            name="chord a-b",
-            meta=_meta("arc/chord"),
-            line=dict(color="#7f7f7f", dash="dash"),
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=tx,
-            y=ty,
-            mode="lines+markers",
-            name="true closest point",
-            meta=_meta("arc/true"),
-            line=dict(color="#2ca02c", width=3),
-            marker=dict(size=7, color="#2ca02c"),
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=rx,
-            y=ry,
-            mode="lines+markers",
-            name="report's construction",
-            meta=_meta("arc/report"),
-            line=dict(color=COLORS["path"], width=2, dash="dot"),
-            marker=dict(size=8, color=COLORS["path"], symbol="x"),
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=q[:, 0],
-            y=q[:, 1],
-            mode="markers",
-            name="query points",
-            meta=_meta("arc/points"),
-            marker=dict(size=9, color=COLORS["points"]),
-        )
-    )
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=int(width),
+    fig.add_trace(_trace2d(*q.T, "markers", "query points", tag="arc/points", marker=points))
+    return _chart_layout(
+        fig,
+        height,
+        width=width,
+        uirevision=None,
         title=title,
-        margin=dict(l=50, r=10, t=40 if title else 10, b=40),
+        margin=_margin(title, left=50),
         xaxis_title="x",
         yaxis=dict(title="y", scaleanchor="x", scaleratio=1),
         legend=dict(x=1.02, xanchor="left", y=1.0),
     )
-    return fig

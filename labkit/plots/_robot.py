@@ -14,9 +14,10 @@ import numpy as np
 import plotly.graph_objects as go
 
 from .. import scenarios
-from .._checks import as_float_array, check_joints
+from .._checks import as_float_array, check_joints, check_vector
 from ..kinematics import fk, joint_frames, tcp_transform
 from ..robots import UR5E, RobotModel, get_model
+from ._meshes import _repeat_faces, cylinder_mesh
 from ._scene import (
     COLORS,
     _check_fig,
@@ -28,7 +29,6 @@ from ._scene import (
     add_cylinder,
     add_frame,
     add_path,
-    cylinder_mesh,
     scene_figure,
     trace_tag,
     xyz_columns,
@@ -78,15 +78,12 @@ def _robot_meshes(q, m: RobotModel, n: int):
     """Vertices (..., V, 3) of the arm tubes and housings, and their (constant) faces."""
     F = joint_frames(q, m)
     (a0, a1, ar, aref), (h0, h1, hr, href) = _robot_segments(F, m)
-    va, fa = cylinder_mesh(a0, a1, ar, n=n, ref=aref)
-    vh, fh = cylinder_mesh(h0, h1, hr, n=n, ref=href)
-    lead = va.shape[:-3]
-    va = va.reshape(lead + (-1, 3))
-    vh = vh.reshape(lead + (-1, 3))
-    nv_a, nv_h = 4 * n + 2, 4 * n + 2
-    fa = (fa[None] + nv_a * np.arange(2)[:, None, None]).reshape(-1, 3)
-    fh = (fh[None] + nv_h * np.arange(5)[:, None, None]).reshape(-1, 3)
-    return F, (va, fa), (vh, fh)
+
+    def joined(v, f):  # the cylinders of one arm as one mesh; the batch dims stay
+        return v.reshape(v.shape[:-3] + (-1, 3)), _repeat_faces(f, v.shape[-2], v.shape[-3])
+
+    tubes = joined(*cylinder_mesh(a0, a1, ar, n=n, ref=aref))
+    return F, tubes, joined(*cylinder_mesh(h0, h1, hr, n=n, ref=href))
 
 
 def _tcp_matrix(F: np.ndarray, tcp) -> np.ndarray:
@@ -111,7 +108,7 @@ def robot_trace_data(
     Parameters
     ----------
     q : array_like, shape (..., 6)
-        Joint angles [rad].
+        Joint angles [rad]; each leading index gives one set of coordinates (an animation frame).
     model : RobotModel or str, optional
     tcp : array_like, shape (6,) or (4, 4), optional
         Flange-to-TCP offset (pose6 [m, rad] or transform).
@@ -171,7 +168,7 @@ def add_robot(
     ----------
     fig : go.Figure
     q : array_like, shape (6,)
-        Joint angles [rad].
+        Joint angles [rad] of the drawn configuration.
     model : RobotModel or str, optional
     tcp : array_like, shape (6,) or (4, 4), optional
         Flange-to-TCP offset; the triad is then drawn at the TCP and a line shows the tool.
@@ -186,7 +183,9 @@ def add_robot(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with ``<key>/arm``, ``/housings``, ``/joints``, (``/tool``) and ``/tcp_frame``; for
+        a ghost only ``<key>/ghost``.
 
     Examples
     --------
@@ -196,10 +195,7 @@ def add_robot(
     """
     _check_fig(fig)
     m = get_model(model)
-    qa = check_joints(q, "q")
-    if qa.shape != (6,):
-        raise ValueError(f"q: expected shape (6,) (one configuration), got {qa.shape}")
-    F, (va, fa), (vh, fh) = _robot_meshes(qa, m, _N_SIDES)
+    F, (va, fa), (vh, fh) = _robot_meshes(check_vector(q, "q", 6), m, _N_SIDES)
     label = name or _label(m)
     if ghost:
         v = np.concatenate([va, vh], -2)
@@ -295,17 +291,14 @@ def _add_base(fig, m: RobotModel, cart):
         add_box(
             fig, c[:, 0], c[:, 1], name="cart", color=COLORS["cart"], opacity=1.0, tag="scene/cart"
         )
-    add_cylinder(
-        fig,
-        [0.0, 0.0, 0.0],
-        [0.0, 0.0, float(m.d[0])],
-        m.radii["shoulder"],
-        name="robot base",
-        color=COLORS["pedestal"],
-        n=_N_SIDES,
-        tag="scene/pedestal",
-    )
-    return fig
+    return _add_pedestal(fig, m, tag="scene/pedestal")
+
+
+def _add_pedestal(fig, m: RobotModel, *, tag=None):
+    """The robot's base: a cylinder of the shoulder radius from z = 0 up to joint 2 (d1)."""
+    top = [0.0, 0.0, float(m.d[0])]
+    style = dict(name="robot base", color=COLORS["pedestal"], n=_N_SIDES, tag=tag)
+    return add_cylinder(fig, [0.0, 0.0, 0.0], top, m.radii["shoulder"], **style)
 
 
 def robot_figure(
@@ -326,7 +319,7 @@ def robot_figure(
     Parameters
     ----------
     q : array_like, shape (6,)
-        Joint angles [rad].
+        Joint angles [rad] of the arm drawn in the scene.
     model : RobotModel or str, optional
     tcp : array_like, shape (6,) or (4, 4), optional
         Flange-to-TCP offset (pose6 [m, rad] or transform).
@@ -401,9 +394,7 @@ def joint_path(q_start, q_end, steps: int) -> np.ndarray:
     >>> joint_path(np.zeros(6), np.ones(6), 4)[:, 0]
     array([0.  , 0.25, 0.5 , 0.75, 1.  ])
     """
-    qs, qe = check_joints(q_start, "q_start"), check_joints(q_end, "q_end")
-    if qs.shape != (6,) or qe.shape != (6,):
-        raise ValueError(f"q_start, q_end: expected shape (6,), got {qs.shape}, {qe.shape}")
+    qs, qe = check_vector(q_start, "q_start", 6), check_vector(q_end, "q_end", 6)
     n = _check_steps(steps)
     return qs + (np.arange(n + 1)[:, None] / n) * (qe - qs)
 

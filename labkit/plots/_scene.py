@@ -1,12 +1,10 @@
-"""The shared scene machinery: 3-D figures in metres, tagged traces, ``add_*`` helpers, meshes.
+"""The shared scene machinery: 3-D figures in metres, tagged traces, ``add_*`` helpers.
 
 :func:`scene_figure` makes an empty scene with equal-aspect axes in the UR ``base`` frame. Every
-``add_*`` function takes a figure, adds one trace and returns the same figure; each trace carries
-a tag (``"<key>/<part>"``, see :func:`trace_tag`) by which :func:`update_traces` replaces its
-data in place. :func:`xyz_columns`, :func:`join_polylines` and :func:`triads_polyline` turn
-arrays into trace columns. The mesh helpers (:func:`cylinder_mesh`, :func:`capsule_mesh`,
-:func:`ellipsoid_mesh`, :func:`box_mesh`) return vertices and triangles, batched over leading
-dims, so a thousand obstacles are one trace.
+``add_*`` function takes a figure, adds its traces and returns the same figure; each trace
+carries a tag (``"<key>/<part>"``, see :func:`trace_tag`) by which :func:`update_traces` replaces
+its data in place. :func:`xyz_columns`, :func:`join_polylines` and :func:`triads_polyline` turn
+arrays into trace columns; the meshes drawn by :func:`add_box` ... come from ``_meshes``.
 """
 
 from __future__ import annotations
@@ -15,7 +13,8 @@ import numpy as np
 import plotly.graph_objects as go
 import plotly.io as pio
 
-from .._checks import as_float_array, check_points, check_rotations, check_transforms
+from .._checks import as_float_array, check_points, check_transforms, check_vector
+from ._meshes import _merge, box_mesh, capsule_mesh, cylinder_mesh, ellipsoid_mesh
 
 #: Default colours of scene parts (any plotly colour string works where a ``color`` is taken).
 COLORS = {
@@ -61,281 +60,6 @@ def setup_notebook(renderer: str = "plotly_mimetype") -> None:
     if renderer not in pio.renderers:
         raise ValueError(f"renderer: expected one of {', '.join(pio.renderers)}, got {renderer!r}")
     pio.renderers.default = renderer
-
-
-# --------------------------------------------------------------------------------------------
-# meshes (plain numpy, batched over leading dims)
-# --------------------------------------------------------------------------------------------
-
-
-def _frame_of_axis(w: np.ndarray):
-    """Unit axis and two unit vectors completing a right-handed frame (u, v, w), batched."""
-    norm = np.linalg.norm(w, axis=-1, keepdims=True)
-    w_hat = np.where(norm > 1e-12, w / np.where(norm > 1e-12, norm, 1.0), [0.0, 0.0, 1.0])
-    helper = np.where(np.abs(w_hat[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    u = np.cross(w_hat, helper)
-    u /= np.linalg.norm(u, axis=-1, keepdims=True)
-    v = np.cross(w_hat, u)
-    return u, v, w_hat
-
-
-def _radius(r, name: str, shape: tuple) -> np.ndarray:
-    arr = as_float_array(r, name)
-    if not np.isfinite(arr).all() or np.any(arr <= 0):
-        raise ValueError(f"{name}: expected finite values > 0, got {arr}")
-    try:
-        return np.broadcast_to(arr, shape)
-    except ValueError:
-        raise ValueError(f"{name}: expected a scalar or shape {shape}, got {arr.shape}") from None
-
-
-def _ring(n: int) -> np.ndarray:
-    t = 2 * np.pi * np.arange(n) / n
-    return np.stack([np.cos(t), np.sin(t)], -1)
-
-
-def _check_sides(n) -> int:
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
-        raise ValueError(f"n: expected an integer >= 3, got {n!r}")
-    return int(n)
-
-
-def cylinder_mesh(p0, p1, radius, *, n: int = 24, ref=None):
-    """Closed cylinders from ``p0`` to ``p1``, as triangle meshes (side plus two flat caps).
-
-    Parameters
-    ----------
-    p0, p1 : array_like, shape (..., 3)
-        Centres of the end faces [m] (broadcast against each other).
-    radius : float or array_like, shape (...)
-        Radius [m] of each cylinder.
-    n : int, optional
-        Facets around the circumference.
-    ref : array_like, shape (..., 3), optional
-        Direction (projected perpendicular to the axis) of the first vertex of each ring. Give a
-        direction fixed to the moving body (a link frame's axis) so that the facets move with it
-        rather than turn about the axis as it moves.
-
-    Returns
-    -------
-    vertices : ndarray, shape (..., 4 n + 2, 3)
-        Cap vertices are separate from side vertices so shading keeps the edges sharp.
-    faces : ndarray of int, shape (4 n, 3)
-        Vertex indices of each triangle (the same for every cylinder), ordered so that the
-        normals point outwards.
-
-    Examples
-    --------
-    >>> v, f = cylinder_mesh([0, 0, 0], [0, 0, 2], 0.5, n=8)
-    >>> v.shape, f.shape
-    ((34, 3), (32, 3))
-    >>> float(np.hypot(v[:8, 0], v[:8, 1]).max()), float(v[:, 2].max())
-    (0.5, 2.0)
-    """
-    n = _check_sides(n)
-    a, b = np.broadcast_arrays(check_points(p0, "p0"), check_points(p1, "p1"))
-    r = _radius(radius, "radius", a.shape[:-1])
-    u, v, w = _frame_of_axis(b - a)
-    if ref is not None:
-        ref_a = np.broadcast_to(check_points(ref, "ref"), a.shape)
-        u_ref = ref_a - np.sum(ref_a * w, axis=-1, keepdims=True) * w
-        norm = np.linalg.norm(u_ref, axis=-1, keepdims=True)
-        ok = norm > 1e-9
-        u = np.where(ok, u_ref / np.where(ok, norm, 1.0), u)
-        v = np.cross(w, u)
-    ring = _ring(n)
-    circ = r[..., None, None] * (ring[:, :1] * u[..., None, :] + ring[:, 1:] * v[..., None, :])
-    bottom = a[..., None, :] + circ
-    top = b[..., None, :] + circ
-    verts = np.concatenate([bottom, top, bottom, a[..., None, :], top, b[..., None, :]], axis=-2)
-    k = np.arange(n)
-    k1 = (k + 1) % n
-    side = np.concatenate([np.stack([k, k1, n + k], -1), np.stack([k1, n + k1, n + k], -1)])
-    cb = 2 * n + np.zeros(n, int)  # bottom cap ring starts at 2n, centre at 3n
-    cap0 = np.stack([np.full(n, 3 * n), cb + k1, cb + k], -1)
-    ct = 3 * n + 1  # top cap ring starts at 3n + 1, centre at 4n + 1
-    cap1 = np.stack([np.full(n, 4 * n + 1), ct + k, ct + k1], -1)
-    return verts, np.concatenate([side, cap0, cap1])
-
-
-def _stack_faces(n_rings: int, n: int) -> np.ndarray:
-    """Triangles of a closed surface: south pole (0), ``n_rings`` rings of ``n``, north pole."""
-    k = np.arange(n)
-    k1 = (k + 1) % n
-    south = np.stack([np.zeros(n, int), 1 + k1, 1 + k], -1)
-    quads = []
-    for i in range(n_rings - 1):  # loop over rings of one mesh, not over a batch
-        a, b = 1 + i * n, 1 + (i + 1) * n
-        quads += [np.stack([a + k, a + k1, b + k], -1), np.stack([a + k1, b + k1, b + k], -1)]
-    top = 1 + (n_rings - 1) * n
-    north = np.stack([np.full(n, 1 + n_rings * n), top + k, top + k1], -1)
-    return np.concatenate([south, *quads, north])
-
-
-def capsule_mesh(p0, p1, radius, *, n: int = 16, n_lat: int = 4):
-    """Capsules (cylinders with hemispherical ends) around the segments ``p0``-``p1``.
-
-    A capsule is the set of points within ``radius`` of the segment, the shape the collision
-    chapters use for links and needles; with ``p0 == p1`` it is a sphere.
-
-    Parameters
-    ----------
-    p0, p1 : array_like, shape (..., 3)
-        Segment end points [m].
-    radius : float or array_like, shape (...)
-        Radius [m].
-    n : int, optional
-        Facets around the circumference.
-    n_lat : int, optional
-        Latitude rings per hemisphere (besides the pole).
-
-    Returns
-    -------
-    vertices : ndarray, shape (..., 2 n_lat n + 2, 3)
-    faces : ndarray of int, shape (4 n_lat n, 3)
-
-    Examples
-    --------
-    >>> v, f = capsule_mesh([0, 0, 0], [1, 0, 0], 0.1)
-    >>> v.shape, f.shape
-    ((130, 3), (256, 3))
-    >>> float(v[:, 0].min()), float(v[:, 0].max())
-    (-0.1, 1.1)
-    """
-    n = _check_sides(n)
-    if isinstance(n_lat, bool) or not isinstance(n_lat, int | np.integer) or n_lat < 1:
-        raise ValueError(f"n_lat: expected an integer >= 1, got {n_lat!r}")
-    a, b = np.broadcast_arrays(check_points(p0, "p0"), check_points(p1, "p1"))
-    r = _radius(radius, "radius", a.shape[:-1])[..., None, None]
-    u, v, w = (x[..., None, :] for x in _frame_of_axis(b - a))
-    ring = _ring(n)
-    phi = np.concatenate(
-        [np.linspace(-np.pi / 2, 0, n_lat + 1)[1:], np.linspace(0, np.pi / 2, n_lat + 1)[:-1]]
-    )
-    centre = np.concatenate([np.zeros(n_lat, bool), np.ones(n_lat, bool)])
-    cphi = np.repeat(np.cos(phi), n)[:, None]
-    sphi = np.repeat(np.sin(phi), n)[:, None]
-    cu = np.tile(ring[:, 0], 2 * n_lat)[:, None]
-    sv = np.tile(ring[:, 1], 2 * n_lat)[:, None]
-    c = np.where(np.repeat(centre, n)[:, None], b[..., None, :], a[..., None, :])
-    rings = c + r * (cphi * (cu * u + sv * v) + sphi * w)
-    verts = np.concatenate([a[..., None, :] - r * w, rings, b[..., None, :] + r * w], axis=-2)
-    return verts, _stack_faces(2 * n_lat, n)
-
-
-def ellipsoid_mesh(center, radii, R=None, *, n: int = 24, n_lat: int = 12):
-    """Ellipsoids ``{c + R diag(radii) s : |s| = 1}`` as triangle meshes.
-
-    Parameters
-    ----------
-    center : array_like, shape (..., 3)
-        Centres [m].
-    radii : array_like, shape (..., 3) or float
-        Semi-axes [m] along the columns of ``R``.
-    R : array_like, shape (..., 3, 3), optional
-        Orientation (columns are the principal axes); identity by default.
-    n, n_lat : int, optional
-        Facets around and latitude rings from pole to pole.
-
-    Returns
-    -------
-    vertices : ndarray, shape (..., (n_lat - 1) n + 2, 3)
-    faces : ndarray of int, shape (2 (n_lat - 1) n, 3)
-
-    Examples
-    --------
-    >>> v, f = ellipsoid_mesh([0, 0, 0], [1, 2, 3])
-    >>> v.max(axis=0).round(6)
-    array([1., 2., 3.])
-    """
-    n = _check_sides(n)
-    if isinstance(n_lat, bool) or not isinstance(n_lat, int | np.integer) or n_lat < 2:
-        raise ValueError(f"n_lat: expected an integer >= 2, got {n_lat!r}")
-    c = check_points(center, "center")
-    rad = as_float_array(radii, "radii")
-    if rad.ndim == 0:
-        rad = np.full(3, float(rad))
-    rad = check_points(rad, "radii")
-    if np.any(rad <= 0):
-        raise ValueError(f"radii: expected values > 0, got {rad}")
-    Rm = np.eye(3) if R is None else check_rotations(R, "R")
-    phi = np.linspace(-np.pi / 2, np.pi / 2, n_lat + 1)[1:-1]
-    ring = _ring(n)
-    s = np.concatenate(
-        [
-            [[0.0, 0.0, -1.0]],
-            np.stack(
-                [
-                    np.outer(np.cos(phi), ring[:, 0]).ravel(),
-                    np.outer(np.cos(phi), ring[:, 1]).ravel(),
-                    np.repeat(np.sin(phi), n),
-                ],
-                -1,
-            ),
-            [[0.0, 0.0, 1.0]],
-        ]
-    )
-    scaled = s * rad[..., None, :]  # (..., V, 3)
-    verts = c[..., None, :] + scaled @ np.swapaxes(Rm, -1, -2)
-    return verts, _stack_faces(n_lat - 1, n)
-
-
-def box_mesh(lo, hi, T=None):
-    """Boxes with corners ``lo`` and ``hi`` in their own frame, optionally placed by ``T``.
-
-    Parameters
-    ----------
-    lo, hi : array_like, shape (..., 3)
-        Minimum and maximum corner [m], ``lo < hi`` per axis.
-    T : array_like, shape (..., 4, 4), optional
-        Pose of the box frame in the scene frame.
-
-    Returns
-    -------
-    vertices : ndarray, shape (..., 8, 3)
-    faces : ndarray of int, shape (12, 3)
-
-    Examples
-    --------
-    >>> v, f = box_mesh([0, 0, 0], [1, 2, 3])
-    >>> v.max(axis=0), f.shape
-    (array([1., 2., 3.]), (12, 3))
-    """
-    a, b = np.broadcast_arrays(check_points(lo, "lo"), check_points(hi, "hi"))
-    if np.any(a >= b):
-        raise ValueError(f"lo, hi: expected lo < hi on every axis, got lo={a}, hi={b}")
-    bits = np.array([[(i >> k) & 1 for k in range(3)] for i in range(8)], dtype=bool)
-    verts = np.where(bits, b[..., None, :], a[..., None, :])
-    if T is not None:
-        Tm = check_transforms(T, "T")
-        verts = verts @ np.swapaxes(Tm[..., :3, :3], -1, -2) + Tm[..., None, :3, 3]
-    # corner index = x + 2 y + 4 z; two outward triangles per face
-    faces = np.array(
-        [
-            [0, 2, 1],
-            [1, 2, 3],  # z = lo
-            [4, 5, 6],
-            [5, 7, 6],  # z = hi
-            [0, 1, 4],
-            [1, 5, 4],  # y = lo
-            [2, 6, 3],
-            [3, 6, 7],  # y = hi
-            [0, 4, 2],
-            [2, 4, 6],  # x = lo
-            [1, 3, 5],
-            [3, 7, 5],  # x = hi
-        ]
-    )
-    return verts, faces
-
-
-def _merge(verts: np.ndarray, faces: np.ndarray):
-    """Many meshes with the same topology (leading dims of ``verts``) -> one vertex/face list."""
-    nv = verts.shape[-2]
-    flat = verts.reshape(-1, nv, 3)
-    k = flat.shape[0]
-    f = (faces[None] + nv * np.arange(k)[:, None, None]).reshape(-1, 3)
-    return flat.reshape(-1, 3), f
 
 
 # --------------------------------------------------------------------------------------------
@@ -385,22 +109,86 @@ def xyz_columns(p) -> dict:
     return {"x": a[..., 0], "y": a[..., 1], "z": a[..., 2]}
 
 
+def _mesh_columns(verts: np.ndarray, faces: np.ndarray) -> dict:
+    """Meshes of one topology (leading dims of ``verts``) as the columns of one ``go.Mesh3d``.
+
+    ``x, y, z`` (float32) of all vertices and ``i, j, k`` (int32) of all triangles.
+    """
+    v, f = _merge(verts, faces)
+    return {**xyz_columns(v), **{a: f[:, c].astype(np.int32) for c, a in enumerate("ijk")}}
+
+
+def _mesh3d(cols: dict, *, name, tag=None, **props) -> go.Mesh3d:
+    """A tagged ``go.Mesh3d`` from columns ``x .. k``, lit like every labkit mesh.
+
+    Shown in the legend, hover shows the name; ``props`` add to or override that.
+    """
+    style = {"lighting": _LIGHTING, "lightposition": _LIGHT_POSITION, "hoverinfo": "name"}
+    return go.Mesh3d(**cols, name=name, meta=_meta(tag), **{**style, "showlegend": True, **props})
+
+
 def _mesh_trace(verts, faces, *, name, color, opacity=1.0, tag=None, flat=False, **kw) -> go.Mesh3d:
-    return go.Mesh3d(
-        **xyz_columns(verts),
-        i=faces[:, 0].astype(np.int32),
-        j=faces[:, 1].astype(np.int32),
-        k=faces[:, 2].astype(np.int32),
-        name=name,
-        color=color,
-        opacity=opacity,
-        meta=_meta(tag),
-        flatshading=flat,
-        lighting=_LIGHTING,
-        lightposition=_LIGHT_POSITION,
-        hoverinfo="name",
-        **{"showlegend": True, **kw},
+    cols = _mesh_columns(verts, faces)
+    return _mesh3d(cols, name=name, tag=tag, color=color, opacity=opacity, flatshading=flat, **kw)
+
+
+def tagged_scatter3d(cols, mode: str, name, *, tag=None, **props) -> go.Scatter3d:
+    """A ``go.Scatter3d`` trace carrying a labkit tag, for :func:`update_traces` to address.
+
+    Parameters
+    ----------
+    cols : mapping
+        Its ``x``, ``y``, ``z`` columns: :func:`xyz_columns` of points [m], or an entry of a
+        ``*_data`` function.
+    mode : str
+        ``"lines"``, ``"markers"``, ``"lines+markers"``, ``"markers+text"``...
+    name : str
+        Legend entry.
+    tag : str, optional
+        The trace's tag (see :func:`trace_tag`); None: untagged.
+    **props
+        Further trace properties (``line``, ``marker``, ``hoverinfo``, ``scene``...).
+
+    Returns
+    -------
+    go.Scatter3d
+
+    Examples
+    --------
+    >>> t = tagged_scatter3d(xyz_columns(np.zeros((2, 3))), "lines", "needle", tag="plan/needle",
+    ...                      line=dict(width=6))
+    >>> trace_tag(t), t.mode, t.line.width
+    ('plan/needle', 'lines', 6)
+    """
+    return go.Scatter3d(**cols, mode=mode, name=name, meta=_meta(tag), **props)
+
+
+def _trace2d(x, y, mode, name, *, tag=None, **props) -> go.Scatter:
+    """A tagged ``go.Scatter`` of a 2-D chart (``mode`` None: plotly's default)."""
+    return go.Scatter(x=x, y=y, mode=mode, name=name, meta=_meta(tag), **props)
+
+
+#: Legend of a 2-D chart: one row above the plot.
+_LEGEND_ABOVE = dict(orientation="h", x=0, y=1.02, yanchor="bottom")
+#: A 2-D chart's y axis at the scale of its x axis (a map, a section: lengths read true).
+_EQUAL_SCALE = dict(scaleanchor="x", scaleratio=1, constrain="domain")
+
+
+def _margin(title, *, left=60, right=10, bottom=40) -> dict:
+    """Margins [px] of a figure, with room at the top for a title when there is one."""
+    return dict(l=left, r=right, t=40 if title else 10, b=bottom)
+
+
+def _chart_layout(fig, height, *, width=None, uirevision="labkit", **layout):
+    """The labkit look of a figure: white template, ``height`` [px], zoom kept across updates.
+
+    ``width`` None lets the notebook set it; ``uirevision`` None does not keep the zoom.
+    """
+    w = None if width is None else int(width)
+    fig.update_layout(
+        template="plotly_white", height=int(height), width=w, uirevision=uirevision, **layout
     )
+    return fig
 
 
 def join_polylines(lines) -> np.ndarray:
@@ -453,32 +241,24 @@ def set_scene_bounds(fig, lo, hi, *, camera_eye=None):
     0.5
     """
     _check_fig(fig)
+    return fig.update_layout(scene=_scene_bounds(lo, hi, camera_eye))
+
+
+def _scene_bounds(lo, hi, camera_eye=None) -> dict:
+    """The layout of a 3-D scene showing the box ``lo``-``hi`` [m] at equal scale (a dict)."""
     a, b = check_points(lo, "lo"), check_points(hi, "hi")
     if a.shape != (3,) or b.shape != (3,) or np.any(a >= b):
         raise ValueError(f"lo, hi: expected two (3,) corners with lo < hi, got {a}, {b}")
-    span = b - a
-    ratio = span / span.max()
-    axes = {}
-    for axis, lo_i, hi_i in zip("xyz", a, b, strict=True):
-        axes[f"{axis}axis"] = dict(
-            range=[float(lo_i), float(hi_i)], title=f"{axis} [m]", autorange=False
+    ratio = (b - a) / (b - a).max()
+    scene = dict(aspectmode="manual", aspectratio=dict(zip("xyz", ratio.tolist(), strict=True)))
+    for axis, lo_i, hi_i in zip("xyz", a.tolist(), b.tolist(), strict=True):
+        scene[f"{axis}axis"] = dict(
+            range=[lo_i, hi_i], title=f"{axis} [m]", autorange=False, zeroline=False
         )
-        axes[f"{axis}axis"]["zeroline"] = False
-    fig.update_layout(
-        scene=dict(
-            aspectmode="manual",
-            aspectratio=dict(x=float(ratio[0]), y=float(ratio[1]), z=float(ratio[2])),
-            **axes,
-        )
-    )
     if camera_eye is not None:
-        e = check_points(camera_eye, "camera_eye")
-        fig.update_layout(
-            scene_camera=dict(
-                eye=dict(x=float(e[0]), y=float(e[1]), z=float(e[2])), up=dict(x=0, y=0, z=1)
-            )
-        )
-    return fig
+        e = check_points(camera_eye, "camera_eye").tolist()
+        scene["camera"] = dict(eye=dict(zip("xyz", e, strict=True)), up=dict(x=0, y=0, z=1))
+    return scene
 
 
 def scene_figure(*, lo=(-1.0, -1.0, -0.7), hi=(1.0, 1.0, 1.2), title=None, height: int = 560):
@@ -501,13 +281,11 @@ def scene_figure(*, lo=(-1.0, -1.0, -0.7), hi=(1.0, 1.0, 1.2), title=None, heigh
     >>> scene_figure().layout.scene.xaxis.title.text
     'x [m]'
     """
-    fig = go.Figure()
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        margin=dict(l=0, r=0, t=40 if title else 10, b=0),
+    fig = _chart_layout(
+        go.Figure(),
+        height,
+        margin=_margin(title, left=0, right=0, bottom=0),
         title=title,
-        uirevision="labkit",
         scene_uirevision="labkit",
         legend=dict(x=0.01, y=0.98, bgcolor="rgba(255,255,255,0.7)", itemsizing="constant"),
     )
@@ -571,7 +349,8 @@ def update_traces(fig, data: dict):
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig``, its tagged traces changed in place.
 
     Examples
     --------
@@ -613,7 +392,8 @@ def add_points(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with one marker trace (a colour bar for numeric ``color``).
 
     Examples
     --------
@@ -666,7 +446,8 @@ def add_path(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with one line trace through all the paths, NaN between them.
 
     Examples
     --------
@@ -769,7 +550,8 @@ def add_frame(fig, T, *, name="frame", scale=0.1, width=6, tag=None):
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with every triad in one line trace.
 
     Examples
     --------
@@ -784,8 +566,9 @@ def add_frame(fig, T, *, name="frame", scale=0.1, width=6, tag=None):
 
 def _add_mesh(fig, verts, faces, *, name, color, opacity, tag, flat=False):
     _check_fig(fig)
-    v, f = _merge(verts, faces)
-    fig.add_trace(_mesh_trace(v, f, name=name, color=color, opacity=opacity, tag=tag, flat=flat))
+    fig.add_trace(
+        _mesh_trace(verts, faces, name=name, color=color, opacity=opacity, tag=tag, flat=flat)
+    )
     return fig
 
 
@@ -794,7 +577,8 @@ def add_box(fig, lo, hi, *, T=None, name="box", color=COLORS["obstacle"], opacit
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with a flat-shaded ``mesh3d``: 12 triangles per box.
 
     Examples
     --------
@@ -813,7 +597,8 @@ def add_cylinder(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with the cylinders as one ``mesh3d`` (side and caps, ``4 n`` triangles each).
 
     Examples
     --------
@@ -832,7 +617,8 @@ def add_capsule(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with one mesh holding every capsule (spheres where ``p0 == p1``).
 
     Examples
     --------
@@ -857,7 +643,8 @@ def add_sphere(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig``, the spheres drawn as one mesh of zero-length capsules.
 
     Examples
     --------
@@ -865,9 +652,8 @@ def add_sphere(
     >>> len(fig.data[0].x) // 7
     130
     """
-    c = check_points(center, "center")
-    v, f = capsule_mesh(c, c, radius, n=n)
-    return _add_mesh(fig, v, f, name=name, color=color, opacity=opacity, tag=tag)
+    c = check_points(center, "center")  # a sphere is a capsule of length 0
+    return add_capsule(fig, c, c, radius, name=name, color=color, opacity=opacity, n=n, tag=tag)
 
 
 def add_ellipsoid(
@@ -886,7 +672,8 @@ def add_ellipsoid(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` plus a mesh whose principal axes are the columns of ``R``.
 
     Examples
     --------
@@ -927,7 +714,8 @@ def add_plane(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with the rectangle (two triangles, flat-shaded).
 
     Examples
     --------
@@ -936,10 +724,7 @@ def add_plane(
     [-0.800000011920929, -0.25]
     """
     _check_fig(fig)
-    c = check_points(point, "point")
-    nrm = check_points(normal, "normal")
-    if c.shape != (3,) or nrm.shape != (3,):
-        raise ValueError(f"point, normal: expected shape (3,), got {c.shape}, {nrm.shape}")
+    c, nrm = check_vector(point, "point", 3), check_vector(normal, "normal", 3)
     ln = np.linalg.norm(nrm)
     if ln < 1e-12:
         raise ValueError("normal: expected a non-zero vector, got length 0")

@@ -15,7 +15,7 @@ import numpy as np
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
-from .._checks import as_float_array, check_joints, check_points
+from .._checks import as_float_array, check_joints, check_points, check_vector
 from ..kinematics import joint_frames
 from ..robots import UR5E, RobotModel, get_model
 from ..singularity import (
@@ -27,16 +27,20 @@ from ..singularity import (
     manipulability_ellipsoids,
     vector_parallel,
 )
-from ._robot import _N_SIDES, add_robot
+from ._robot import _add_pedestal, add_robot
 from ._scene import (
-    _LIGHT_POSITION,
-    _LIGHTING,
+    _EQUAL_SCALE,
     COLORS,
+    _chart_layout,
     _check_fig,
     _f32,
+    _margin,
+    _mesh3d,
     _meta,
-    add_cylinder,
+    _scene_bounds,
+    _trace2d,
     scene_figure,
+    tagged_scatter3d,
     xyz_columns,
 )
 
@@ -150,7 +154,8 @@ def add_manipulability_ellipsoid(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with one ``mesh3d`` (tag ``tag``) of all ellipsoids.
 
     Examples
     --------
@@ -161,20 +166,8 @@ def add_manipulability_ellipsoid(
     """
     _check_fig(fig)
     d = manipulability_ellipsoid_data(q, model, tcp=tcp, scale=scale, faces=True, tag=tag)[tag]
-    fig.add_trace(
-        go.Mesh3d(
-            **d,
-            name=name,
-            color=color,
-            opacity=opacity,
-            meta=_meta(tag),
-            flatshading=False,
-            lighting=_LIGHTING,
-            lightposition=_LIGHT_POSITION,
-            hoverinfo="name",
-            showlegend=True,
-        )
-    )
+    style = dict(color=color, opacity=opacity, flatshading=False)
+    fig.add_trace(_mesh3d(d, name=name, tag=tag, **style))
     return fig
 
 
@@ -212,11 +205,7 @@ def shoulder_plane_data(
     >>> [float(v) for v in d["singularity/shoulder_plane"]["x"]]      # contains axis 1 and y
     [0.0, 0.0, 0.0, 0.0]
     """
-    m = get_model(model)
-    qa = check_joints(q, "q")
-    if qa.shape != (6,):
-        raise ValueError(f"q: expected shape (6,), got {qa.shape}")
-    F = joint_frames(qa, m)
+    F = joint_frames(check_vector(q, "q", 6), get_model(model))
     u = F[1, :3, 2]  # axis 2 (horizontal, through axis 1)
     ez = np.array([0.0, 0.0, 1.0])
     corners = np.array(
@@ -241,7 +230,8 @@ def add_shoulder_plane(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` plus the plane ``"<key>/shoulder_plane"`` and the marker ``"<key>/wrist_centre"``.
 
     Examples
     --------
@@ -251,60 +241,46 @@ def add_shoulder_plane(
     ['singularity/shoulder_plane', 'singularity/wrist_centre']
     """
     _check_fig(fig)
-    d = shoulder_plane_data(q, model, key=key)
-    fig.add_trace(
+    for t in _shoulder_traces(shoulder_plane_data(q, model, key=key), key, color, opacity):
+        fig.add_trace(t)
+    return fig
+
+
+def _shoulder_traces(d: dict, key: str, color: str, opacity: float, *, tagged=True) -> list:
+    """The plane of axes 1 and 2 and the wrist centre from :func:`shoulder_plane_data` ``d``.
+
+    Tagged ``"<key>/shoulder_plane"`` and ``"<key>/wrist_centre"`` (untagged: not ``tagged``).
+    """
+    plane, wrist = (f"{key}/{part}" for part in ("shoulder_plane", "wrist_centre"))
+    tags = (plane, wrist) if tagged else (None, None)
+    return [
         go.Mesh3d(
-            **d[f"{key}/shoulder_plane"],
+            **d[plane],
             i=[0, 0],
             j=[1, 2],
             k=[2, 3],
             name="plane of axes 1 and 2",
             color=color,
             opacity=opacity,
-            meta=_meta(f"{key}/shoulder_plane"),
+            meta=_meta(tags[0]),
             hoverinfo="name",
             showlegend=True,
             flatshading=True,
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            **d[f"{key}/wrist_centre"],
-            mode="markers",
-            name="wrist centre",
-            meta=_meta(f"{key}/wrist_centre"),
+        ),
+        tagged_scatter3d(
+            d[wrist],
+            "markers",
+            "wrist centre",
+            tag=tags[1],
             hoverinfo="name",
             marker=dict(size=7, color=color, symbol="diamond"),
-        )
-    )
-    return fig
-
-
-def _scene_layout(lo, hi, eye) -> dict:
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    r = (hi - lo) / (hi - lo).max()
-    axes = {
-        f"{a}axis": dict(
-            range=[float(lo[i]), float(hi[i])], title=f"{a} [m]", autorange=False, zeroline=False
-        )
-        for i, a in enumerate("xyz")
-    }
-    return dict(
-        aspectmode="manual",
-        aspectratio=dict(x=r[0], y=r[1], z=r[2]),
-        camera=dict(eye=dict(x=eye[0], y=eye[1], z=eye[2]), up=dict(x=0, y=0, z=1)),
-        **axes,
-    )
+        ),
+    ]
 
 
 def _line_trace(p, name, color, *, dash=None, width=7):
-    return go.Scatter3d(
-        **xyz_columns(p),
-        mode="lines",
-        name=name,
-        hoverinfo="name",
-        line=dict(color=color, width=width, dash=dash),
-    )
+    line = dict(color=color, width=width, dash=dash)
+    return tagged_scatter3d(xyz_columns(p), "lines", name, hoverinfo="name", line=line)
 
 
 def _singular_geometry(kind: str, q, m: RobotModel) -> list:
@@ -321,10 +297,10 @@ def _singular_geometry(kind: str, q, m: RobotModel) -> list:
                 col,
                 dash="dash",
             ),
-            go.Scatter3d(
-                **xyz_columns(o[1:4]),
-                mode="markers",
-                name="DH origins 1-3",
+            tagged_scatter3d(
+                xyz_columns(o[1:4]),
+                "markers",
+                "DH origins 1-3",
                 hoverinfo="name",
                 marker=dict(size=6, color=col),
             ),
@@ -337,29 +313,9 @@ def _singular_geometry(kind: str, q, m: RobotModel) -> list:
             ),
         ]
     d = shoulder_plane_data(q, m, half_width=0.5, height=1.1)
-    return [
-        go.Mesh3d(
-            **d["singularity/shoulder_plane"],
-            i=[0, 0],
-            j=[1, 2],
-            k=[2, 3],
-            color=col,
-            opacity=0.25,
-            name="plane of axes 1 and 2",
-            hoverinfo="name",
-            flatshading=True,
-        ),
-        _line_trace(
-            np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.15]]), "axis 1", col, dash="dash", width=4
-        ),
-        go.Scatter3d(
-            **d["singularity/wrist_centre"],
-            mode="markers",
-            name="wrist centre",
-            hoverinfo="name",
-            marker=dict(size=7, color=col, symbol="diamond"),
-        ),
-    ]
+    plane, wrist = _shoulder_traces(d, "singularity", col, 0.25, tagged=False)
+    axis1 = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.15]])
+    return [plane, _line_trace(axis1, "axis 1", col, dash="dash", width=4), wrist]
 
 
 def singular_poses_figure(
@@ -427,32 +383,14 @@ def singular_poses_figure(
         horizontal_spacing=0.0,
     )
     for c, (k, q) in enumerate(qs.items(), start=1):
-        part = scene_figure()
-        add_cylinder(
-            part,
-            [0.0, 0.0, 0.0],
-            [0.0, 0.0, float(m.d[0])],
-            m.radii["shoulder"],
-            name="robot base",
-            color=COLORS["pedestal"],
-            n=_N_SIDES,
-        )
+        part = _add_pedestal(scene_figure(), m)
         add_robot(part, q, m, key=k, opacity=0.45)
         for t in list(part.data) + _singular_geometry(k, q, m):
             t.showlegend = False
             fig.add_trace(t, row=1, col=c)
-    layout = {
-        ("scene" if c == 1 else f"scene{c}"): _scene_layout(lo, hi, (-0.95, -1.6, 0.5))
-        for c in range(1, n + 1)
-    }
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        showlegend=False,
-        margin=dict(l=0, r=0, t=40, b=0),
-        uirevision="labkit",
-        **layout,
-    )
+    scene = _scene_bounds(lo, hi, (-0.95, -1.6, 0.5))
+    layout = {("scene" if c == 1 else f"scene{c}"): scene for c in range(1, n + 1)}
+    _chart_layout(fig, height, showlegend=False, margin=dict(l=0, r=0, t=40, b=0), **layout)
     fig.update_annotations(font_size=12)
     return fig
 
@@ -541,37 +479,16 @@ def gauge_bars_figure(
             width=0.55,
         )
     )
+    red = "rgba(214,39,40,0.15)"
     shapes = [
-        dict(
-            type="rect",
-            xref="x",
-            yref="y",
-            x0=-t,
-            x1=t,
-            y0=i - 0.45,
-            y1=i + 0.45,
-            fillcolor="rgba(214,39,40,0.15)",
-            line=dict(width=0),
-            layer="below",
-        )
+        _band("x", "y", (-t, t), (i - 0.45, i + 0.45), red)
         for i, t in enumerate(float(t) for t in tolerances)
     ]
-    shapes.append(
-        dict(
-            type="line",
-            xref="x",
-            yref="paper",
-            x0=0,
-            x1=0,
-            y0=0,
-            y1=1,
-            line=dict(color="#555", width=1),
-        )
-    )
-    fig.update_layout(
-        template="plotly_white",
-        width=int(width),
-        height=int(height),
+    shapes.append(_vline(0, dict(color="#555", width=1)))
+    _chart_layout(
+        fig,
+        height,
+        width=width,
         margin=dict(l=110, r=20, t=30, b=30),
         shapes=shapes,
         uirevision="labkit",
@@ -582,6 +499,18 @@ def gauge_bars_figure(
         yaxis=dict(autorange="reversed", fixedrange=True),
     )
     return fig
+
+
+def _band(xref: str, yref: str, x, y, fillcolor: str, **props) -> dict:
+    """A filled rectangle (a layout shape) over ``x = (x0, x1)``, ``y = (y0, y1)``, under data."""
+    corners = dict(x0=x[0], x1=x[1], y0=y[0], y1=y[1])
+    under = dict(line=dict(width=0), layer="below")
+    return dict(type="rect", xref=xref, yref=yref, **corners, fillcolor=fillcolor, **under, **props)
+
+
+def _vline(x, line: dict) -> dict:
+    """A vertical line (a layout shape) at ``x`` over the whole height of the plot."""
+    return dict(type="line", xref="x", yref="paper", x0=x, x1=x, y0=0, y1=1, line=line)
 
 
 def vector_parallel_figure(
@@ -621,9 +550,7 @@ def vector_parallel_figure(
     ['x of DH origin 3 (P2)', 'x of DH origin 4 (P3)', 'closed-form shoulder gauge']
     """
     m = get_model(model)
-    qa = check_joints(q, "q")
-    if qa.shape != (6,):
-        raise ValueError(f"q: expected shape (6,), got {qa.shape}")
+    qa = check_vector(q, "q", 6)
     tol_s = TOL_SHOULDER_M if tol_shoulder_m is None else float(tol_shoulder_m)
     q1 = np.deg2rad(np.arange(-180.0, 180.5, 1.0))
     Q = np.repeat(qa[None], q1.size, 0)
@@ -633,68 +560,29 @@ def vector_parallel_figure(
     x_p = vp.plane_values / n
     gs = gauges(Q, m).shoulder
     deg = np.rad2deg(q1)
+    flag = np.where(vp.shoulder, 1.0, np.nan)
+    grey, gauge = dict(color="#7f7f7f"), dict(color=SINGULARITY_COLORS["shoulder"], width=3)
     fig = go.Figure()
+    fig.add_trace(_trace2d(deg, x_p[:, 0], None, "x of DH origin 3 (P2)", line=grey))
     fig.add_trace(
-        go.Scatter(x=deg, y=x_p[:, 0], name="x of DH origin 3 (P2)", line=dict(color="#7f7f7f"))
+        _trace2d(deg, x_p[:, 1], None, "x of DH origin 4 (P3)", line=grey | {"dash": "dot"})
     )
-    fig.add_trace(
-        go.Scatter(
-            x=deg, y=x_p[:, 1], name="x of DH origin 4 (P3)", line=dict(color="#7f7f7f", dash="dot")
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=deg,
-            y=gs,
-            name="closed-form shoulder gauge",
-            line=dict(color=SINGULARITY_COLORS["shoulder"], width=3),
-        )
-    )
-    flag = vp.shoulder.astype(float)
-    fig.add_trace(
-        go.Scatter(
-            x=deg,
-            y=np.where(flag > 0, 1.0, np.nan),
-            mode="lines",
-            name="2020 test says 'shoulder'",
-            yaxis="y2",
-            line=dict(color=COLORS["path"], width=10),
-        )
-    )
+    fig.add_trace(_trace2d(deg, gs, None, "closed-form shoulder gauge", line=gauge))
+    test = dict(yaxis="y2", line=dict(color=COLORS["path"], width=10))
+    fig.add_trace(_trace2d(deg, flag, "lines", "2020 test says 'shoulder'", **test))
     band = tol_plane / n
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
+    _chart_layout(
+        fig,
+        height,
+        uirevision=None,
         margin=dict(l=60, r=10, t=10, b=45),
         xaxis=dict(title="q1 [°] (the same arm turned about the base axis)", dtick=45),
         yaxis=dict(title="[m]", domain=[0, 0.86]),
         yaxis2=dict(domain=[0.9, 1.0], range=[0.5, 1.5], visible=False),
         legend=dict(orientation="h", x=0, y=-0.18, yanchor="top"),
         shapes=[
-            dict(
-                type="rect",
-                xref="paper",
-                yref="y",
-                x0=0,
-                x1=1,
-                y0=-band,
-                y1=band,
-                fillcolor="rgba(214,39,40,0.12)",
-                line=dict(width=0),
-                layer="below",
-            ),
-            dict(
-                type="rect",
-                xref="paper",
-                yref="y",
-                x0=0,
-                x1=1,
-                y0=-tol_s,
-                y1=tol_s,
-                fillcolor="rgba(31,158,137,0.15)",
-                line=dict(width=0),
-                layer="below",
-            ),
+            _band("paper", "y", (0, 1), (-band, band), "rgba(214,39,40,0.12)"),
+            _band("paper", "y", (0, 1), (-tol_s, tol_s), "rgba(31,158,137,0.15)"),
         ],
         annotations=[
             dict(
@@ -796,34 +684,21 @@ def manipulability_map_figure(
                     meta=_meta(f"map/{k}_tolerance"),
                 )
             )
-    fig.add_trace(
-        go.Scatter(
-            x=[0.0],
-            y=[0.0],
-            mode="markers",
-            name="base axis (joint 1)",
-            marker=dict(symbol="x", size=10, color="white", line=dict(width=1, color="black")),
-        )
-    )
+    cross = dict(symbol="x", size=10, color="white", line=dict(width=1, color="black"))
+    fig.add_trace(_trace2d([0.0], [0.0], "markers", "base axis (joint 1)", marker=cross))
     if path is not None:
         p = check_points(path, "path").reshape(-1, 3)
+        line = dict(color=COLORS["path"], width=4)
+        fig.add_trace(_trace2d(p[:, 0], p[:, 1], "lines", "TCP path", tag="map/path", line=line))
+        end = dict(symbol="circle", size=9, color=COLORS["path"])
         fig.add_trace(
-            go.Scatter(
-                x=p[:, 0],
-                y=p[:, 1],
-                mode="lines",
-                name="TCP path",
-                meta=_meta("map/path"),
-                line=dict(color=COLORS["path"], width=4),
-            )
-        )
-        fig.add_trace(
-            go.Scatter(
-                x=p[-1:, 0],
-                y=p[-1:, 1],
-                mode="markers",
+            _trace2d(
+                p[-1:, 0],
+                p[-1:, 1],
+                "markers",
+                None,
+                marker=end,
                 showlegend=False,
-                marker=dict(symbol="circle", size=9, color=COLORS["path"]),
                 hoverinfo="skip",
             )
         )
@@ -839,21 +714,15 @@ def manipulability_map_figure(
         for k in MAP_MEASURES
     ]
     active = list(MAP_MEASURES).index(measure)
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=int(width),
+    return _chart_layout(
+        fig,
+        height,
+        width=width,
         title=title,
         margin=dict(l=60, r=10, t=95 if title else 60, b=50),
         uirevision="labkit",
         xaxis=dict(title="x [m]", range=[float(mm.x[0]), float(mm.x[-1])], constrain="domain"),
-        yaxis=dict(
-            title="y [m]",
-            scaleanchor="x",
-            scaleratio=1,
-            range=[float(mm.y[0]), float(mm.y[-1])],
-            constrain="domain",
-        ),
+        yaxis=dict(title="y [m]", range=[float(mm.y[0]), float(mm.y[-1])], **_EQUAL_SCALE),
         legend=dict(orientation="h", x=0, y=-0.12, yanchor="top"),
         updatemenus=[
             dict(
@@ -868,7 +737,6 @@ def manipulability_map_figure(
             )
         ],
     )
-    return fig
 
 
 def joint_speed_figure(
@@ -911,91 +779,43 @@ def joint_speed_figure(
         rows=2, cols=1, shared_xaxes=True, row_heights=[0.64, 0.36], vertical_spacing=0.06
     )
     for j in range(6):
-        fig.add_trace(
-            go.Scatter(
-                x=t,
-                y=qd[:, j],
-                name=f"q{j + 1} {names[j]}",
-                mode="lines",
-                line=dict(color=palette[j], width=2),
-                hovertemplate="%{y:.2f} rad/s<extra>q" + str(j + 1) + "</extra>",
-            ),
-            row=1,
-            col=1,
-        )
+        hover = "%{y:.2f} rad/s<extra>q" + str(j + 1) + "</extra>"
+        style = dict(line=dict(color=palette[j], width=2), hovertemplate=hover)
+        name = f"q{j + 1} {names[j]}"
+        fig.add_trace(_trace2d(t, qd[:, j], "lines", name, **style), row=1, col=1)
     lim = float(np.max(m.qd_max))
+    limit = dict(
+        legendgroup="limit", hoverinfo="skip", line=dict(color="black", dash="dash", width=1)
+    )
     for s in (1, -1):
+        name = f"speed limit ±{lim:.2f} rad/s"
+        y = [s * lim, s * lim]
         fig.add_trace(
-            go.Scatter(
-                x=[t[0], t[-1]],
-                y=[s * lim, s * lim],
-                mode="lines",
-                name=f"speed limit ±{lim:.2f} rad/s",
-                showlegend=s > 0,
-                legendgroup="limit",
-                hoverinfo="skip",
-                line=dict(color="black", dash="dash", width=1),
-            ),
-            row=1,
-            col=1,
+            _trace2d([t[0], t[-1]], y, "lines", name, showlegend=s > 0, **limit), row=1, col=1
         )
     for k, kind in enumerate(KINDS):
-        fig.add_trace(
-            go.Scatter(
-                x=t,
-                y=G[:, k],
-                name=_GAUGE_LABELS[kind].replace("  ", " "),
-                mode="lines",
-                line=dict(color=SINGULARITY_COLORS[kind], width=2),
-                legendgroup="gauges",
-            ),
-            row=2,
-            col=1,
-        )
+        name = _GAUGE_LABELS[kind].replace("  ", " ")
+        style = dict(line=dict(color=SINGULARITY_COLORS[kind], width=2), legendgroup="gauges")
+        fig.add_trace(_trace2d(t, G[:, k], "lines", name, **style), row=2, col=1)
     shapes = []
     if events is not None and len(events):
         for kind in KINDS:
             ev = events[events["kind"] == kind]
             starts = list(ev.loc[ev["event"] == "enter", "t"])
             ends = list(ev.loc[ev["event"] == "exit", "t"])
+            color = SINGULARITY_COLORS[kind]
             for t0 in starts:
                 t1 = next((e for e in ends if e >= t0), float(t[-1]))
-                shapes.append(
-                    dict(
-                        type="rect",
-                        xref="x",
-                        yref="paper",
-                        x0=t0,
-                        x1=t1,
-                        y0=0,
-                        y1=1,
-                        fillcolor=SINGULARITY_COLORS[kind],
-                        opacity=0.15,
-                        line=dict(width=0),
-                        layer="below",
-                    )
-                )
+                shapes.append(_band("x", "paper", (t0, t1), (0, 1), color, opacity=0.15))
             for tc in ev.loc[ev["event"] == "cross", "t"]:
-                shapes.append(
-                    dict(
-                        type="line",
-                        xref="x",
-                        yref="paper",
-                        x0=tc,
-                        x1=tc,
-                        y0=0,
-                        y1=1,
-                        line=dict(color=SINGULARITY_COLORS[kind], dash="dot"),
-                    )
-                )
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
+                shapes.append(_vline(tc, dict(color=color, dash="dot")))
+    _chart_layout(
+        fig,
+        height,
         title=title,
         shapes=shapes,
-        margin=dict(l=60, r=10, t=40 if title else 10, b=40),
+        margin=_margin(title),
         legend=dict(x=1.01, y=1.0),
-        uirevision="labkit",
     )
     fig.update_yaxes(title_text="joint speed [rad/s]", row=1, col=1)
     fig.update_yaxes(title_text="gauge", range=[-1.05, 1.05], row=2, col=1)

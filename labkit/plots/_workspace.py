@@ -18,11 +18,15 @@ from ..robots import UR5E, RobotModel, get_model
 from ..workspace import coverage_slice
 from ._robot import robot_figure
 from ._scene import (
+    _EQUAL_SCALE,
     COLORS,
+    _chart_layout,
     _check_fig,
     _meta,
+    _trace2d,
     add_path,
     add_plane,
+    tagged_scatter3d,
     update_traces,
     xyz_columns,
 )
@@ -128,7 +132,8 @@ def add_coverage_points(
 
     Returns
     -------
-    fig : the same figure
+    fig : go.Figure
+        ``fig`` with one marker trace tagged ``tag``, coloured by coverage.
 
     Examples
     --------
@@ -151,19 +156,9 @@ def add_coverage_points(
         showscale=bool(colorbar),
         colorbar=dict(title=dict(text="coverage [%]"), len=0.6, x=1.0, thickness=14),
     )
-    fig.add_trace(
-        go.Scatter3d(
-            x=d["x"],
-            y=d["y"],
-            z=d["z"],
-            mode="markers",
-            marker=marker,
-            name=name,
-            meta=_meta(tag),
-            text=d["text"],
-            hovertemplate="%{text}<extra></extra>",
-        )
-    )
+    cols = {a: d[a] for a in "xyz"}
+    style = dict(marker=marker, text=d["text"], hovertemplate="%{text}<extra></extra>")
+    fig.add_trace(tagged_scatter3d(cols, "markers", name, tag=tag, **style))
     return fig
 
 
@@ -362,10 +357,9 @@ def coverage_slice_figure(
 
     Examples
     --------
-    >>> from labkit import workspace as ws
     >>> from labkit.plots import trace_tag
-    >>> t = ws.dspace(ws.box_grid([-0.6, -0.2, 0.1], [-0.3, 0.2, 0.5], n=3),
-    ...               ws.uniform_orientations(20), progress=False)
+    >>> t = pd.DataFrame({"x": [-0.5, -0.4, -0.5], "y": [0.0, 0.0, 0.1], "z": 0.3,
+    ...                   "coverage": [0.2, 0.5, 1.0]})         # a 2 x 2 grid, one cell empty
     >>> fig = coverage_slice_figure(t, 0.3)
     >>> [trace_tag(u) for u in fig.data], fig.layout.title.text
     (['dspace/heatmap', 'dspace/axis1'], 'coverage at z = 300 mm')
@@ -389,40 +383,23 @@ def coverage_slice_figure(
             meta=_meta("dspace/heatmap"),
         )
     )
-    fig.add_trace(
-        go.Scatter(
-            x=[0.0],
-            y=[0.0],
-            mode="markers",
-            name="joint 1 axis",
-            marker=dict(symbol="circle-open", size=12, color="#d62728", line=dict(width=2)),
-            hovertemplate="joint 1 axis (robot base)<extra></extra>",
-            meta=_meta("dspace/axis1"),
-        )
-    )
+    circle = dict(symbol="circle-open", size=12, color="#d62728", line=dict(width=2))
+    axis1 = dict(marker=circle, hovertemplate="joint 1 axis (robot base)<extra></extra>")
+    fig.add_trace(_trace2d([0.0], [0.0], "markers", "joint 1 axis", tag="dspace/axis1", **axis1))
+    color = COLORS["obstacle"]
+    shadow = dict(line=dict(color=color, width=4), marker=dict(size=7, color=color))
     for k, (a, b, label) in enumerate(_needle_axes(obstacles)):
-        fig.add_trace(
-            go.Scatter(
-                x=[a[0], b[0]],
-                y=[a[1], b[1]],
-                mode="lines+markers",
-                name=label,
-                line=dict(color=COLORS["obstacle"], width=4),
-                marker=dict(size=7, color=COLORS["obstacle"]),
-                meta=_meta(f"dspace/needle_xy/{k}"),
-                hoverinfo="name",
-            )
-        )
+        x, y = [a[0], b[0]], [a[1], b[1]]
+        tag = f"dspace/needle_xy/{k}"
+        fig.add_trace(_trace2d(x, y, "lines+markers", label, tag=tag, hoverinfo="name", **shadow))
     level_mm = int(round(1000.0 * d["level"]["z"]))
-    fig.update_layout(
-        template="plotly_white",
-        height=int(height),
-        width=None if width is None else int(width),
+    return _chart_layout(
+        fig,
+        height,
+        width=width,
         title=dict(text=title or f"coverage at z = {level_mm} mm", x=0.02, y=0.98),
         margin=dict(l=60, r=10, t=40, b=50),
-        uirevision="labkit",
         showlegend=False,
         xaxis=dict(title="x [m]", constrain="domain"),
-        yaxis=dict(title="y [m]", scaleanchor="x", scaleratio=1, constrain="domain"),
+        yaxis=dict(title="y [m]", **_EQUAL_SCALE),
     )
-    return fig

@@ -10,9 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import ipywidgets as widgets
 import numpy as np
-import plotly.graph_objects as go
 
 from .. import accuracy, plots
 from .._checks import check_vector
@@ -21,28 +19,29 @@ from ._common import (
     OK_COLOR,
     WARN_COLOR,
     App,
+    builds,
+    column,
     figure_widget,
-    float_slider,
     fmt_values,
+    heading,
+    html_widget,
     rows_table,
     side_by_side,
+    slider,
     verdict_html,
 )
-
-__all__ = [
-    "ENTRY_LINE_SAMPLES",
-    "EntryPlannerState",
-    "entry_planner_state",
-    "entry_readout_html",
-    "EntryPlannerApp",
-    "entry_planner_app",
-]
 
 #: Samples along an insertion in the entry planner (the depth slider picks one).
 ENTRY_LINE_SAMPLES = 11
 
 #: Colour of the approach line: the entry is fine, or not.
 NEEDLE_OK, NEEDLE_BAD = "#2ca02c", "#d62728"
+
+#: How the entry planner draws the approach line (coloured by the update), the entry and the
+#: target.
+NEEDLE_LINE = {"width": 6, "color": NEEDLE_OK}
+ENTRY_MARKER = {"size": 4, "color": "#1f3b73"}
+TARGET_MARKER = {"size": 5, "color": "black", "symbol": "diamond"}
 
 
 @dataclass(frozen=True)
@@ -231,10 +230,10 @@ class EntryPlannerApp(App):
         model: RobotModel | str = UR5E,
         *,
         tcp=None,
-        tilt_deg=30.0,
-        azimuth_deg=60.0,
-        distance_mm=10.0,
-        depth=1.0,
+        tilt_deg: float = 30.0,
+        azimuth_deg: float = 60.0,
+        distance_mm: float = 10.0,
+        depth: float = 1.0,
         q_ref=None,
         axis=(0.0, 0.0, 1.0),
         obstacles=None,
@@ -249,10 +248,10 @@ class EntryPlannerApp(App):
         self.target = check_vector(target, "target", 3).copy()
         self.q_ref, self.obstacles, self.allow = q_ref, obstacles, allow
         self.tool_radius = tool_radius
-        self.tilt = float_slider("tilt [°]", tilt_deg, 0.0, 85.0, 0.5)
-        self.azimuth = float_slider("azimuth [°]", azimuth_deg, 0.0, 360.0, 1.0, fmt=".0f")
-        self.distance = float_slider("distance [mm]", distance_mm, 5.0, 150.0, 1.0, fmt=".0f")
-        self.depth = float_slider("depth [%]", 100.0 * depth, 0.0, 100.0, 10.0, fmt=".0f")
+        self.tilt = slider("tilt [°]", tilt_deg, 0.0, 85.0, 0.5)
+        self.azimuth = slider("azimuth [°]", azimuth_deg, 0.0, 360.0, 1.0, fmt=".0f")
+        self.distance = slider("distance [mm]", distance_mm, 5.0, 150.0, 1.0, fmt=".0f")
+        self.depth = slider("depth [%]", 100.0 * depth, 0.0, 100.0, 10.0, fmt=".0f")
         first = self._compute()
         q0 = (
             first.q
@@ -265,54 +264,32 @@ class EntryPlannerApp(App):
         fig = plots.robot_figure(
             q0, m, tcp=tcp, cart=zoom is None, lo=lo, hi=hi, height=int(height)
         )
-        nowhere = plots.xyz_columns(np.full((2, 3), np.nan))
-        fig.add_trace(
-            go.Scatter3d(
-                **nowhere,
-                mode="lines",
-                name="needle line",
-                line=dict(width=6, color=NEEDLE_OK),
-                meta={"tag": "planner/needle"},
-                hoverinfo="name",
+        nowhere = np.full((2, 3), np.nan)  # the needle line and the entry: drawn by the update
+        for p, mode, name, tag, style in (
+            (nowhere, "lines", "needle line", "planner/needle", {"line": NEEDLE_LINE}),
+            (nowhere[:1], "markers", "entry", "planner/entry", {"marker": ENTRY_MARKER}),
+            (self.target[None], "markers", "target", "planner/target", {"marker": TARGET_MARKER}),
+        ):
+            cols = plots.xyz_columns(p)
+            fig.add_trace(
+                plots.tagged_scatter3d(cols, mode, name, tag=tag, hoverinfo="name", **style)
             )
-        )
-        fig.add_trace(
-            go.Scatter3d(
-                **plots.xyz_columns(np.full((1, 3), np.nan)),
-                mode="markers",
-                name="entry",
-                marker=dict(size=4, color="#1f3b73"),
-                meta={"tag": "planner/entry"},
-                hoverinfo="name",
-            )
-        )
-        fig.add_trace(
-            go.Scatter3d(
-                **plots.xyz_columns(self.target[None]),
-                mode="markers",
-                name="target",
-                marker=dict(size=5, color="black", symbol="diamond"),
-                meta={"tag": "planner/target"},
-                hoverinfo="name",
-            )
-        )
         self.figure = figure_widget(
             fig, width, showlegend=False, scene_camera_eye=dict(x=-1.2, y=-1.4, z=0.8)
         )
-        self.readout = widgets.HTML()
-        self.readout.add_class("labkit-entry-readout")
+        self.readout = html_widget("labkit-entry-readout")
         self._observe([self.tilt, self.azimuth, self.distance, self.depth])
-        left = widgets.VBox(
+        left = column(
             [
-                widgets.HTML("<b>Entry</b> (drag, or click a number and type)"),
+                heading("Entry"),
                 self.tilt,
                 self.azimuth,
                 self.distance,
-                widgets.HTML("<b>Insertion</b> (0 % entry, 100 % target)"),
+                heading("Insertion", "(0 % entry, 100 % target)"),
                 self.depth,
                 self.readout,
             ],
-            layout=widgets.Layout(width="430px"),
+            430,
         )
         super().__init__([side_by_side(left, self.figure)], css_class="labkit-entry-planner")
         self.update()
@@ -337,24 +314,8 @@ class EntryPlannerApp(App):
         return entry_readout_html(state)
 
 
-def entry_planner_app(
-    target,
-    model: RobotModel | str = UR5E,
-    *,
-    tcp=None,
-    tilt_deg: float = 30.0,
-    azimuth_deg: float = 60.0,
-    distance_mm: float = 10.0,
-    depth: float = 1.0,
-    q_ref=None,
-    axis=(0.0, 0.0, 1.0),
-    obstacles=None,
-    allow=(),
-    tool_radius=None,
-    zoom: float | None = 0.65,
-    width: int = 600,
-    height: int = 500,
-) -> EntryPlannerApp:
+@builds(EntryPlannerApp)
+def entry_planner_app(*args, **kwargs) -> EntryPlannerApp:
     """Sliders for one needle entry around ``target``; the arm follows the insertion in 3-D.
 
     Parameters
@@ -378,10 +339,6 @@ def entry_planner_app(
     width, height : int, optional
         Size of the 3-D view [px].
 
-    Returns
-    -------
-    EntryPlannerApp
-
     Examples
     --------
     >>> app = entry_planner_app([-0.5, -0.15, 0.1], distance_mm=50.0)
@@ -389,20 +346,4 @@ def entry_planner_app(
     >>> app.state.azimuth_deg, bool(app.state.plan.reachable)
     (240.0, True)
     """
-    return EntryPlannerApp(
-        target,
-        model,
-        tcp=tcp,
-        tilt_deg=tilt_deg,
-        azimuth_deg=azimuth_deg,
-        distance_mm=distance_mm,
-        depth=depth,
-        q_ref=q_ref,
-        axis=axis,
-        obstacles=obstacles,
-        allow=allow,
-        tool_radius=tool_radius,
-        zoom=zoom,
-        width=width,
-        height=height,
-    )
+    return EntryPlannerApp(*args, **kwargs)

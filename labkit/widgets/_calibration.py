@@ -24,27 +24,16 @@ from ._common import (
     OK_COLOR,
     WARN_COLOR,
     App,
+    builds,
     check_int,
-    float_slider,
     fmt_pm,
     fmt_values,
+    html_widget,
+    look,
     rows_table,
+    slider,
     status_box,
 )
-
-__all__ = [
-    "CALIBRATION_MAX_POSES",
-    "CalibrationState",
-    "TCPCalibrationState",
-    "tcp_calibration_state",
-    "PayloadCalibrationState",
-    "payload_calibration_state",
-    "CalibrationApp",
-    "TCPCalibrationApp",
-    "tcp_calibration_app",
-    "PayloadCalibrationApp",
-    "payload_calibration_app",
-]
 
 #: Most poses the calibration apps offer.
 CALIBRATION_MAX_POSES = 12
@@ -213,6 +202,27 @@ class CalibrationState:
     layout: dict
     readout: str
 
+    @classmethod
+    def from_fit(
+        cls, session, use, res, err, e, half, traces, layout, rows, color=OK_COLOR, **extra
+    ):
+        """The state of a fit: ``res`` and ``err`` as :func:`fit_used` returns them, ``e`` and
+        ``half`` as :func:`uncertainty_traces` does; the readout is the refusal, or the rows
+        that ``rows()`` makes of the result beside a bar of ``color``."""
+        readout = refused_html(use, err) if res is None else status_box(rows_table(rows()), color)
+        return cls(
+            session=session,
+            use=use,
+            result=res,
+            error=err,
+            error_mm=None if e is None else 1e3 * e,
+            range_mm=half,
+            traces=traces,
+            layout=layout,
+            readout=readout,
+            **extra,
+        )
+
 
 # --------------------------------------------------------------------------------------------
 # the four-point TCP fit
@@ -297,10 +307,9 @@ def tcp_calibration_state(
         },
         **mm_ranges("scene2", half),
     }
-    if res is None:
-        readout = refused_html(u, err)
-    else:
-        rows = [
+
+    def rows():
+        return [
             (
                 "poses used",
                 f"{poses_used_text(u, res)}; condition number {float(res.condition):.3g}",
@@ -317,18 +326,8 @@ def tcp_calibration_state(
             ellipsoid_row(cov, level, half, 4),
             ("URScript", res.urscript()),
         ]
-        readout = status_box(rows_table(rows), OK_COLOR)
-    return TCPCalibrationState(
-        session=sess,
-        use=u,
-        result=res,
-        error=err,
-        error_mm=None if e is None else 1e3 * e,
-        range_mm=half,
-        traces=traces,
-        layout=layout,
-        readout=readout,
-    )
+
+    return TCPCalibrationState.from_fit(sess, u, res, err, e, half, traces, layout, rows)
 
 
 # --------------------------------------------------------------------------------------------
@@ -423,14 +422,12 @@ def payload_calibration_state(
     residuals = None if res is None else res.residuals
     traces.update(residual_bars("paycal/force", labels, residuals, u, slice(0, 3)))
     traces.update(residual_bars("paycal/torque", labels, residuals, u, slice(3, 6)))
-    if res is None:
-        readout = refused_html(u, err)
-    else:
-        n_used = int(u.sum())
-        rows = [
+
+    def rows():
+        return [
             (
                 "poses used",
-                f"{poses_used_text(u, res)} (π/(2n) = {90.0 / n_used:.1f}°); "
+                f"{poses_used_text(u, res)} (π/(2n) = {90.0 / int(u.sum()):.1f}°); "
                 f"condition {float(res.condition_force):.3g} (force), "
                 f"{float(res.condition_torque):.3g} (torque)",
             ),
@@ -449,18 +446,11 @@ def payload_calibration_state(
             ("URScript", res.urscript() if float(res.mass) > 0 else "none (mass not positive)"),
             *[("warning", w) for w in caught],
         ]
-        readout = status_box(rows_table(rows), WARN_COLOR if caught else OK_COLOR)
-    return PayloadCalibrationState(
-        session=sess,
-        use=u,
-        result=res,
-        error=err,
-        error_mm=None if e is None else 1e3 * e,
-        range_mm=half,
-        traces=traces,
-        layout=mm_ranges("scene2", half),
-        readout=readout,
-        warnings=caught,
+
+    layout = mm_ranges("scene2", half)
+    color = WARN_COLOR if caught else OK_COLOR
+    return PayloadCalibrationState.from_fit(
+        sess, u, res, err, e, half, traces, layout, rows, color, warnings=caught
     )
 
 
@@ -485,28 +475,21 @@ class CalibrationApp(App):
     css_class = ""
 
     def __init__(self, n_poses, tilt_deg, spin_deg, noise, seed, *, width: int, height: int):
-        def slider(value, lo, hi, step, label, fmt=".1f"):
-            return float_slider(label, value, lo, hi, step, fmt=fmt, label_px=150)
+        def ranged(value, lo, hi, step, label, fmt=".1f"):
+            return slider(label, value, lo, hi, step, fmt=fmt, label_px=150)
 
-        self.n_poses = widgets.IntSlider(
-            value=int(n_poses),
-            min=3,
-            max=CALIBRATION_MAX_POSES,
-            description="poses",
-            continuous_update=True,
-            style={"description_width": "150px"},
-            layout=widgets.Layout(width="420px"),
+        self.n_poses = slider(
+            "poses", n_poses, 3, CALIBRATION_MAX_POSES, 1, integer=True, label_px=150
         )
-        self.tilt = slider(tilt_deg, *self.tilt_range)
-        self.spin = slider(spin_deg, *self.spin_range)
-        self.noise = slider(noise, *self.noise_range)
+        self.tilt = ranged(tilt_deg, *self.tilt_range)
+        self.spin = ranged(spin_deg, *self.spin_range)
+        self.noise = ranged(noise, *self.noise_range)
         self.seed = widgets.BoundedIntText(
             value=int(seed),
             min=0,
             max=2**31 - 1,
             description="seed (new noise)",
-            style={"description_width": "150px"},
-            layout=widgets.Layout(width="300px"),
+            **look(150, 300),
         )
         self.toggles = [
             widgets.ToggleButton(
@@ -517,8 +500,7 @@ class CalibrationApp(App):
             )
             for k in range(CALIBRATION_MAX_POSES)
         ]
-        self.readout = widgets.HTML()
-        self.readout.add_class("labkit-calibration-readout")
+        self.readout = html_widget("labkit-calibration-readout")
         self.figure = go.FigureWidget(self.figure_function(width=width, height=height))
         self._observe([self.n_poses, self.tilt, self.spin, self.noise, self.seed, *self.toggles])
         pick = widgets.HBox(
@@ -573,11 +555,11 @@ class TCPCalibrationApp(CalibrationApp):
 
     def __init__(
         self,
-        n_poses=4,
-        tilt_deg=35.0,
-        spin_deg=60.0,
-        noise_mm=0.03,
-        seed=4101,
+        n_poses: int = 4,
+        tilt_deg: float = 35.0,
+        spin_deg: float = 60.0,
+        noise_mm: float = 0.03,
+        seed: int = 4101,
         *,
         width: int = 980,
         height: int = 760,
@@ -585,16 +567,8 @@ class TCPCalibrationApp(CalibrationApp):
         super().__init__(n_poses, tilt_deg, spin_deg, noise_mm, seed, width=width, height=height)
 
 
-def tcp_calibration_app(
-    n_poses: int = 4,
-    tilt_deg: float = 35.0,
-    spin_deg: float = 60.0,
-    noise_mm: float = 0.03,
-    seed: int = 4101,
-    *,
-    width: int = 980,
-    height: int = 760,
-) -> TCPCalibrationApp:
+@builds(TCPCalibrationApp)
+def tcp_calibration_app(*args, **kwargs) -> TCPCalibrationApp:
     """An app for the four-point TCP fit: choose the poses and the noise, watch the estimate.
 
     Parameters
@@ -609,10 +583,6 @@ def tcp_calibration_app(
     width, height : int, optional
         Figure size [px].
 
-    Returns
-    -------
-    TCPCalibrationApp
-
     Examples
     --------
     >>> app = tcp_calibration_app()
@@ -620,9 +590,7 @@ def tcp_calibration_app(
     >>> app.state.range_mm > 0.1 or app.state.error is not None
     True
     """
-    return TCPCalibrationApp(
-        n_poses, tilt_deg, spin_deg, noise_mm, seed, width=width, height=height
-    )
+    return TCPCalibrationApp(*args, **kwargs)
 
 
 class PayloadCalibrationApp(CalibrationApp):
@@ -642,11 +610,11 @@ class PayloadCalibrationApp(CalibrationApp):
 
     def __init__(
         self,
-        n_poses=8,
-        tilt_deg=110.0,
-        spin_deg=180.0,
-        force_noise_N=3.5,
-        seed=4301,
+        n_poses: int = 8,
+        tilt_deg: float = 110.0,
+        spin_deg: float = 180.0,
+        force_noise_N: float = 3.5,
+        seed: int = 4301,
         *,
         width: int = 980,
         height: int = 760,
@@ -656,16 +624,8 @@ class PayloadCalibrationApp(CalibrationApp):
         )
 
 
-def payload_calibration_app(
-    n_poses: int = 8,
-    tilt_deg: float = 110.0,
-    spin_deg: float = 180.0,
-    force_noise_N: float = 3.5,
-    seed: int = 4301,
-    *,
-    width: int = 980,
-    height: int = 760,
-) -> PayloadCalibrationApp:
+@builds(PayloadCalibrationApp)
+def payload_calibration_app(*args, **kwargs) -> PayloadCalibrationApp:
     """An app for the payload fit: choose the poses and the sensor noise, watch mass and CoG.
 
     Parameters
@@ -679,10 +639,6 @@ def payload_calibration_app(
     seed : int, optional
     width, height : int, optional
 
-    Returns
-    -------
-    PayloadCalibrationApp
-
     Examples
     --------
     >>> app = payload_calibration_app()
@@ -690,6 +646,4 @@ def payload_calibration_app(
     >>> int(app.state.use.sum())
     7
     """
-    return PayloadCalibrationApp(
-        n_poses, tilt_deg, spin_deg, force_noise_N, seed, width=width, height=height
-    )
+    return PayloadCalibrationApp(*args, **kwargs)

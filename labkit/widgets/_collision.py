@@ -15,35 +15,23 @@ import ipywidgets as widgets
 import numpy as np
 import plotly.graph_objects as go
 
-from .. import collision, plots
+from .. import collision, plots, scenarios
 from .._checks import check_joints, check_vector
 from ..kinematics import fk
 from ..robots import UR5E, RobotModel, get_model
 from ..scenarios import PATIENT_BOX, Q_HOME_2020, Q_REPORT_END, REPORT_NEEDLE_RADIUS, REPORT_NEEDLES
 from ._common import (
     JointApp,
-    PlayerApp,
+    MoveApp,
+    builds,
     check_int,
     figure_widget,
-    float_slider,
+    heading,
+    html_widget,
     key_html,
     side_by_side,
+    slider,
 )
-
-__all__ = [
-    "REPORT_NEEDLES_MM",
-    "REPORT_NEEDLE_RADIUS_MM",
-    "report_needles",
-    "CollisionState",
-    "collision_state",
-    "link_table_html",
-    "CollisionApp",
-    "collision_app",
-    "CollisionTrajectory",
-    "collision_trajectory",
-    "CollisionTrajectoryApp",
-    "collision_trajectory_app",
-]
 
 #: The report's obstacle needles, entry -> target [mm]: :data:`labkit.scenarios.REPORT_NEEDLES`
 #: (the 2020 animated collision check) in millimetres.
@@ -63,24 +51,24 @@ def report_needles(radius_mm: float = REPORT_NEEDLE_RADIUS_MM, n_spheres: int = 
     Parameters
     ----------
     radius_mm : float, optional
-        Needle (and sphere) radius [mm].
+        Needle (and sphere) radius [mm], 0..100.
     n_spheres : int, optional
         Spheres in the report's chain along each needle (the 2020 code used 7).
 
     Returns
     -------
     tuple of labkit.collision.Needle
+        Their radius in metres, as everywhere in labkit.
 
     Examples
     --------
-    >>> needles = report_needles()
-    >>> len(needles), needles[2].p1, float(needles[2].radius)
-    (3, array([-0.5423, -0.3603,  0.1486]), 0.0016)
+    >>> [float(n.radius) for n in report_needles(2.5)]
+    [0.0025, 0.0025, 0.0025]
     """
     r = float(radius_mm)
-    if not np.isfinite(r) or r < 0:
-        raise ValueError(f"radius_mm: expected a finite radius >= 0 [mm], got {radius_mm!r}")
-    return tuple(collision.Needle(a, b, r / 1000.0, n_spheres=n_spheres) for a, b in REPORT_NEEDLES)
+    if not (np.isfinite(r) and 0 <= r <= 100):
+        raise ValueError(f"radius_mm: expected a radius in [0, 100] mm, got {radius_mm!r}")
+    return scenarios.report_needles(r / 1000.0, n_spheres=n_spheres)
 
 
 def check_patient(patient):
@@ -107,6 +95,41 @@ def report_measure(needles, p1, p2, miss: str) -> np.ndarray:
     if not needles:
         return np.zeros(p1.shape[:-1] + (0,))
     return np.stack([n.report_distance(p1, p2, miss=miss) for n in needles], axis=-1)
+
+
+def scene_clearance(q, needles, m: RobotModel, patient, tcp, tool_radius, miss: str) -> tuple:
+    """The clearance of joints ``q`` (..., 6) to the needles and the patient, the capsules and
+    the report's measure (..., L, K): ``(clearance, capsules, report)``, in one batch."""
+    res = collision.clearance(q, [*needles, patient], m, tcp=tcp, tool_radius=tool_radius)
+    caps = collision.link_capsules(q, m, tcp=tcp, tool_radius=tool_radius)
+    return res, caps, report_measure(needles, caps.p1, caps.p2, miss)
+
+
+def scene_traces(res, k, q, needles, m: RobotModel, tcp, tool_radius) -> dict:
+    """Trace data of configuration ``k`` of the clearance result ``res`` (``()`` for a single
+    one) at joints ``q``: the capsules (colliding and closest ones red), the needle axes (red
+    likewise) and the closest pair."""
+    K = len(needles)
+    dist = np.asarray(res.distances)[k]
+    link, obs = int(np.asarray(res.closest_link)[k]), int(np.asarray(res.closest_obstacle)[k])
+    hit_links = set(np.flatnonzero((dist < 0).any(axis=1)).tolist()) | {link}
+    if float(np.asarray(res.min_self_distance)[k]) < 0:
+        hit_links |= set(res.self_pairs[int(np.asarray(res.closest_self_pair)[k])])
+    hit_needles = set(np.flatnonzero((dist[:, :K] < 0).any(axis=0)).tolist())
+    if 0 <= obs < K:
+        hit_needles.add(obs)
+    traces = plots.capsule_trace_data(
+        q, m, tcp=tcp, tool_radius=tool_radius, highlight=sorted(hit_links)
+    )
+    needle_data = plots.needle_trace_data(needles, highlight=sorted(hit_needles))
+    traces.update({t: d for t, d in needle_data.items() if "/axis" in t})
+    traces.update(plots.closest_pair_data(np.asarray(res.closest_points)[k]))
+    return traces
+
+
+def mm_text(v: float, unit: str = " mm") -> str:
+    """A length [m] as millimetres with one decimal and ``unit``; "–" when not finite."""
+    return f"{1000 * v:.1f}{unit}" if np.isfinite(v) else "–"
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,28 +244,14 @@ def collision_state(
     items = needle_list(needles)
     pat = check_patient(patient)
     K = len(items)
-    res = collision.clearance(qa, [*items, pat], m, tcp=tcp, tool_radius=tool_radius)
-    caps = collision.link_capsules(qa, m, tcp=tcp, tool_radius=tool_radius)
-    report = report_measure(items, caps.p1, caps.p2, miss)
+    res, caps, report = scene_clearance(qa, items, m, pat, tcp, tool_radius, miss)
     chain = (
         np.stack([n.chain_distance(caps.p1, caps.p2, caps.radius) for n in items], -1)
         if K
         else np.zeros((len(caps.names), 0))
     )
     dist = res.distances
-    c_link, c_obs = int(res.closest_link), int(res.closest_obstacle)
-    hit_links = set(np.flatnonzero((dist < 0).any(axis=1)).tolist())
-    hit_needles = set(np.flatnonzero((dist[:, :K] < 0).any(axis=0)).tolist())
     pair = res.self_pairs[int(res.closest_self_pair)]
-    if res.min_self_distance < 0:
-        hit_links |= set(pair)
-    near_needle = [c_obs] if 0 <= c_obs < K else []
-    traces = plots.capsule_trace_data(
-        qa, m, tcp=tcp, tool_radius=tool_radius, highlight=sorted(hit_links | {c_link})
-    )
-    needle_data = plots.needle_trace_data(items, highlight=sorted(hit_needles | set(near_needle)))
-    traces.update({t: d for t, d in needle_data.items() if "/axis" in t})
-    traces.update(plots.closest_pair_data(res.closest_points))
     return CollisionState(
         q=qa.copy(),
         link_names=caps.names,
@@ -255,13 +264,13 @@ def collision_state(
         link_chain=min_or_inf(chain),
         link_true=min_or_inf(dist[:, :K]),
         link_patient=dist[:, K],
-        closest_link=c_link,
-        closest_obstacle=c_obs,
+        closest_link=int(res.closest_link),
+        closest_obstacle=int(res.closest_obstacle),
         closest_points=res.closest_points,
         min_self_distance=float(res.min_self_distance),
         self_pair=(caps.names[pair[0]], caps.names[pair[1]]),
         collision=bool(res.collision),
-        traces=traces,
+        traces=scene_traces(res, (), qa, items, m, tcp, tool_radius),
     )
 
 
@@ -269,8 +278,7 @@ def mm_cell(v: float, *, bad: bool = False) -> str:
     style = "text-align:right;padding:1px 8px"
     if bad:
         style += ";color:#b00000;font-weight:bold"
-    text = "–" if not np.isfinite(v) else f"{1000 * v:.1f}"
-    return f"<td style='{style}'>{text}</td>"
+    return f"<td style='{style}'>{mm_text(v, '')}</td>"
 
 
 def link_table_html(state: CollisionState) -> str:
@@ -315,13 +323,12 @@ def summary_html(state: CollisionState) -> str:
         else "<b style='color:#1a7f37'>free</b>"
     )
     rep = float(np.min(state.link_report)) if state.link_report.size else np.inf
-    rep_text = "–" if not np.isfinite(rep) else f"{1000 * rep:.1f} mm"
     return (
         f"<div style='font-family:monospace'>{verdict}: closest pair {html.escape(link)} – "
         f"{obstacle_name(state.closest_obstacle, K)}, clearance {1000 * d:.1f} mm "
         f"(red line); arm to itself {1000 * state.min_self_distance:.1f} mm "
         f"({state.self_pair[0]} – {state.self_pair[1]}); the report's smallest measure "
-        f"{rep_text}</div>"
+        f"{mm_text(rep)}</div>"
     )
 
 
@@ -337,7 +344,7 @@ SCENE_KEY = (
 
 def mm_slider(description: str, value_mm: float, lo: float, hi: float) -> widgets.FloatSlider:
     """A slider of a length [mm] in 0.1 mm steps."""
-    return float_slider(description, value_mm, lo, hi, 0.1, width_px=440)
+    return slider(description, value_mm, lo, hi, 0.1, width_px=440)
 
 
 class CollisionApp(JointApp):
@@ -355,8 +362,8 @@ class CollisionApp(JointApp):
 
     def __init__(
         self,
-        q0,
-        needles,
+        q0=Q_REPORT_END,
+        needles=None,
         model: RobotModel | str = UR5E,
         *,
         patient=PATIENT_BOX,
@@ -367,7 +374,7 @@ class CollisionApp(JointApp):
     ):
         m = get_model(model)
         qa = check_vector(q0, "q0", 6)
-        items = needle_list(needles)
+        items = report_needles() if needles is None else needle_list(needles)
         if not items:
             raise ValueError("needles: expected at least one Needle to explore, got none")
         self.model, self.tcp, self.tool_radius = m, tcp, tool_radius
@@ -386,15 +393,7 @@ class CollisionApp(JointApp):
             mm_slider(f"{lab} [mm]", v, a, b)
             for lab, v, (a, b) in zip(labels, first, ranges, strict=True)
         ]
-        self.n_spheres = widgets.IntSlider(
-            value=items[0].n_spheres,
-            min=1,
-            max=40,
-            description="spheres",
-            continuous_update=True,
-            style={"description_width": "110px"},
-            layout=widgets.Layout(width="440px"),
-        )
+        self.n_spheres = slider("spheres", items[0].n_spheres, 1, 40, 1, integer=True, width_px=440)
         self.radius = mm_slider("radius [mm]", 1000.0 * float(items[0].radius), 0.5, 60.0)
         self.state = s0 = self._compute()
         fig = plots.collision_scene_figure(
@@ -416,25 +415,17 @@ class CollisionApp(JointApp):
             ),
             560,
         )
-        self.table = widgets.HTML()
-        self.table.add_class("labkit-link-table")
-        self.summary = widgets.HTML()
-        self.summary.add_class("labkit-collision-summary")
+        self.table = html_widget("labkit-link-table")
+        self.summary = html_widget("labkit-collision-summary")
         self._observe([*self.endpoints, self.n_spheres, self.radius], self._on_needle)
         self._observe([self.needle_select], self._on_select)
-        left = widgets.VBox(
-            [
-                widgets.HTML("<b>Joint angles</b>"),
-                *self.sliders,
-                widgets.HTML(
-                    "<b>Needles</b> (end points of the selected one; spheres and radius for all)"
-                ),
-                self.needle_select,
-                *self.endpoints,
-                self.n_spheres,
-                self.radius,
-            ],
-            layout=widgets.Layout(width="450px"),
+        left = self._joint_column(
+            heading("Needles", "(end points of the selected one; spheres and radius for all)"),
+            self.needle_select,
+            *self.endpoints,
+            self.n_spheres,
+            self.radius,
+            hint="",
         )
         right = widgets.VBox(
             [self.figure, widgets.HTML(SCENE_KEY)],
@@ -488,17 +479,8 @@ class CollisionApp(JointApp):
         self.summary.value = summary_html(s)
 
 
-def collision_app(
-    q0=Q_REPORT_END,
-    needles=None,
-    model: RobotModel | str = UR5E,
-    *,
-    patient=PATIENT_BOX,
-    tcp=None,
-    tool_radius=None,
-    width: int = 620,
-    height: int = 520,
-) -> CollisionApp:
+@builds(CollisionApp)
+def collision_app(*args, **kwargs) -> CollisionApp:
     """Explore collisions: move the arm and the needles, watch the report's measure and the truth.
 
     Parameters
@@ -516,10 +498,6 @@ def collision_app(
     width, height : int, optional
         Size of the 3-D view [px].
 
-    Returns
-    -------
-    CollisionApp
-
     Examples
     --------
     >>> app = collision_app()
@@ -529,17 +507,7 @@ def collision_app(
     >>> app.state.collision
     False
     """
-    items = report_needles() if needles is None else needles
-    return CollisionApp(
-        q0,
-        items,
-        model,
-        patient=patient,
-        tcp=tcp,
-        tool_radius=tool_radius,
-        width=width,
-        height=height,
-    )
+    return CollisionApp(*args, **kwargs)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -600,23 +568,9 @@ class CollisionTrajectory:
         """Trace data of step ``k``: robot, capsules (colliding ones red), needle axes, closest
         pair and the TCP path so far."""
         k = check_int(k, "k", 0, len(self.q_path) - 1, what="an integer time step")
-        c = self.clearance
-        K = len(self.needles)
-        q = self.q_path[k]
-        hit = set(np.flatnonzero((c.distances[k] < 0).any(axis=1)).tolist())
-        pair = c.self_pairs[int(c.closest_self_pair[k])]
-        if c.self_distances[k].min() < 0:
-            hit |= set(pair)
-        hit.add(int(c.closest_link[k]))
-        needles_hit = set(np.flatnonzero((c.distances[k][:, :K] < 0).any(axis=0)).tolist())
-        if 0 <= int(c.closest_obstacle[k]) < K:
-            needles_hit.add(int(c.closest_obstacle[k]))
-        out = plots.capsule_trace_data(
-            q, self.model, tcp=self.tcp, tool_radius=self.tool_radius, highlight=sorted(hit)
+        out = scene_traces(
+            self.clearance, k, self.q_path[k], self.needles, self.model, self.tcp, self.tool_radius
         )
-        data = plots.needle_trace_data(self.needles, highlight=sorted(needles_hit))
-        out.update({t: d for t, d in data.items() if "/axis" in t})
-        out.update(plots.closest_pair_data(c.closest_points[k]))
         p = fk(self.q_path[: k + 1], self.model, tcp=self.tcp)[:, :3, 3]
         out["robot/tcp_path"] = plots.xyz_columns(p)
         return out
@@ -666,9 +620,7 @@ def collision_trajectory(
     items = report_needles() if needles is None else needle_list(needles)
     pat = check_patient(patient)
     K = len(items)
-    res = collision.clearance(qp, [*items, pat], m, tcp=tcp, tool_radius=tool_radius)
-    caps = collision.link_capsules(qp, m, tcp=tcp, tool_radius=tool_radius)
-    rep = report_measure(items, caps.p1, caps.p2, "endpoint")  # (steps + 1, L, K)
+    res, caps, rep = scene_clearance(qp, items, m, pat, tcp, tool_radius, "endpoint")
     report = rep.min(axis=(-2, -1)) if K else np.full(len(qp), np.inf)
     per = res.distances.min(axis=1)
     hits = np.flatnonzero(res.collision)
@@ -703,7 +655,7 @@ def collision_trajectory(
     )
 
 
-class CollisionTrajectoryApp(PlayerApp):
+class CollisionTrajectoryApp(MoveApp):
     """The report's move played step by step with its clearance: 3-D view and clearance chart.
 
     Build it with :func:`collision_trajectory_app`. Attributes: ``steps`` (BoundedIntText),
@@ -714,8 +666,8 @@ class CollisionTrajectoryApp(PlayerApp):
 
     def __init__(
         self,
-        q_start,
-        q_end,
+        q_start=Q_HOME_2020,
+        q_end=Q_REPORT_END,
         steps: int = 10,
         needles=None,
         model: RobotModel | str = UR5E,
@@ -734,11 +686,7 @@ class CollisionTrajectoryApp(PlayerApp):
         self.needles = report_needles() if needles is None else needle_list(needles)
         self.patient = check_patient(patient)
         self.state = self._check(steps)
-        n = len(self.trajectory) - 1
-        self.steps = widgets.BoundedIntText(
-            value=n, min=1, max=200, description="time steps", layout=widgets.Layout(width="170px")
-        )
-        self._make_player(n, interval_ms)
+        controls = self._make_steps(len(self.trajectory) - 1, 200, interval_ms)
         fig = plots.collision_scene_figure(
             self.q_start,
             self.needles,
@@ -764,10 +712,7 @@ class CollisionTrajectoryApp(PlayerApp):
         chart = self._chart_figure()
         plots.update_traces(chart, self._cursor(0))
         self.chart = figure_widget(chart, width)
-        self.status = widgets.HTML()
-        self.status.add_class("labkit-trajectory-status")
-        self._observe([self.steps])
-        controls = widgets.HBox([self.play, self.frame, self.steps])
+        self.status = html_widget("labkit-trajectory-status")
         key = SCENE_KEY + key_html(" Light blue: the start and end poses.")
         super().__init__(
             [controls, self.status, self.figure, widgets.HTML(key), self.chart],
@@ -779,11 +724,6 @@ class CollisionTrajectoryApp(PlayerApp):
     def trajectory(self) -> CollisionTrajectory:
         """The move shown (the last :class:`CollisionTrajectory`)."""
         return self.state
-
-    def update(self) -> CollisionTrajectory:
-        """Check the move again with the steps in the box; redraw the chart, scene and status."""
-        self._set_last_frame(int(self.steps.value))
-        return super().update()
 
     def _check(self, steps) -> CollisionTrajectory:
         return collision_trajectory(
@@ -861,29 +801,15 @@ class CollisionTrajectoryApp(PlayerApp):
             if t.collision[k]
             else "<b style='color:#1a7f37'>free</b>"
         )
-        rep = t.report[k]
-        rep_text = "–" if not np.isfinite(rep) else f"{1000 * rep:.1f} mm"
         self.status.value = (
             f"<div style='font-family:monospace'>step {int(k)}: {state}, "
             f"closest {html.escape(t.what[k])}; the report's measure "
-            f"{rep_text}. {html.escape(first)}</div>"
+            f"{mm_text(t.report[k])}. {html.escape(first)}</div>"
         )
 
 
-def collision_trajectory_app(
-    q_start=Q_HOME_2020,
-    q_end=Q_REPORT_END,
-    steps: int = 10,
-    needles=None,
-    model: RobotModel | str = UR5E,
-    *,
-    patient=PATIENT_BOX,
-    tcp=None,
-    tool_radius=None,
-    interval_ms: int = 400,
-    width: int = 760,
-    height: int = 520,
-) -> CollisionTrajectoryApp:
+@builds(CollisionTrajectoryApp)
+def collision_trajectory_app(*args, **kwargs) -> CollisionTrajectoryApp:
     """Play a linear joint move with the clearance of every time step (default: the report's).
 
     Parameters
@@ -904,10 +830,6 @@ def collision_trajectory_app(
     width, height : int, optional
         Size of the 3-D view [px].
 
-    Returns
-    -------
-    CollisionTrajectoryApp
-
     Examples
     --------
     >>> app = collision_trajectory_app()
@@ -915,16 +837,4 @@ def collision_trajectory_app(
     >>> app.trajectory.collision[8], "first collision at step 8" in app.status.value
     (np.True_, True)
     """
-    return CollisionTrajectoryApp(
-        q_start,
-        q_end,
-        steps,
-        needles,
-        model,
-        patient=patient,
-        tcp=tcp,
-        tool_radius=tool_radius,
-        interval_ms=interval_ms,
-        width=width,
-        height=height,
-    )
+    return CollisionTrajectoryApp(*args, **kwargs)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import contextlib
 import html
+import inspect
+import re
 
 import ipywidgets as widgets
 import numpy as np
@@ -15,14 +17,22 @@ from ..pendant import JOINT_NAMES
 from ..robots import RobotModel
 
 __all__ = [
+    "DRAG_HINT",
     "App",
     "JointApp",
     "PlayerApp",
+    "MoveApp",
+    "APP_RETURNS",
+    "builds",
     "check_int",
+    "look",
     "joint_slider",
-    "float_slider",
+    "slider",
     "figure_widget",
     "side_by_side",
+    "column",
+    "heading",
+    "html_widget",
     "key_html",
     "status_box",
     "verdict_html",
@@ -36,6 +46,64 @@ __all__ = [
 
 #: Colours of a verdict: fine, a warning, a failure.
 OK_COLOR, WARN_COLOR, BAD_COLOR = "#1a7f37", "#b35900", "#b3261e"
+
+#: What the heading of a column of sliders says about them.
+DRAG_HINT = "(drag, or click a number and type)"
+
+
+#: The Returns section of every app's function (:func:`builds` adds it before Examples).
+APP_RETURNS = (
+    "Returns",
+    "-------",
+    "{name}",
+    "    The app, an ``ipywidgets.VBox``: display it as the last expression of a cell.",
+    "",
+)
+
+
+def builds(cls):
+    """Decorator of an app's function ``f(*args, **kwargs)`` that returns ``cls(*args, **kwargs)``.
+
+    The parameters are written once, in ``cls.__init__``; ``f`` shows their signature (in
+    ``help()``, an IDE and the docs) and keeps its own name, docstring and examples. Its
+    docstring gets the Returns section all apps share (:data:`APP_RETURNS`), before Examples.
+
+    Examples
+    --------
+    >>> class Demo:
+    ...     def __init__(self, q0, *, width=560):
+    ...         self.q0, self.width = q0, width
+    >>> @builds(Demo)
+    ... def demo(*args, **kwargs):
+    ...     '''A demo app.
+    ...
+    ...     Examples
+    ...     --------
+    ...     '''
+    ...     return Demo(*args, **kwargs)
+    >>> print(inspect.signature(demo))
+    (q0, *, width=560) -> 'Demo'
+    >>> demo([0.0] * 6, width=300).width
+    300
+    >>> print(demo.__doc__.split("Returns")[1].split("Examples")[0].strip())
+    -------
+        Demo
+            The app, an ``ipywidgets.VBox``: display it as the last expression of a cell.
+    """
+
+    def decorate(f):
+        f.__signature__ = inspect.signature(cls).replace(return_annotation=cls.__name__)
+        doc = f.__doc__ or ""
+        examples = re.search(r"^([ \t]*)Examples\n", doc, re.MULTILINE)
+        if examples is None or re.search(r"^[ \t]*Returns\n", doc, re.MULTILINE):
+            raise TypeError(f"{f.__name__}: expected a docstring with Examples and no Returns")
+        indent = examples.group(1)
+        lines = (f"{indent}{line}".format(name=cls.__name__).rstrip() for line in APP_RETURNS)
+        returns = "".join(f"{line}\n" for line in lines)
+        f.__doc__ = doc[: examples.start()] + returns + doc[examples.start() :]
+        return f
+
+    return decorate
 
 
 class App(widgets.VBox):
@@ -126,6 +194,10 @@ class JointApp(App):
         self._observe(self.sliders)
         return self.sliders
 
+    def _joint_column(self, *below, hint: str = DRAG_HINT) -> widgets.VBox:
+        """The left column: the heading "Joint angles", the six sliders, then ``below``."""
+        return column([heading("Joint angles", hint), *self.sliders, *below], 450)
+
     @property
     def q(self) -> np.ndarray:
         """Current joint angles [rad], shape (6,)."""
@@ -153,8 +225,9 @@ class PlayerApp(App):
         interval_ms: int,
         description: str = "time step",
         width: str | None = None,
-    ) -> None:
-        """``play`` and ``frame`` over frames 0..n_last; moving ``frame`` calls ``show(k)``."""
+    ) -> widgets.HBox:
+        """``play`` and ``frame`` over frames 0..n_last, in one row (returned); moving ``frame``
+        calls ``show(k)``."""
         n = max(int(n_last), 0)
         self.play = widgets.Play(
             value=0, min=0, max=n, step=1, interval=int(interval_ms), description="Play"
@@ -165,6 +238,7 @@ class PlayerApp(App):
         )
         widgets.jslink((self.play, "value"), (self.frame, "value"))
         self.frame.observe(self._on_frame, names="value")
+        return widgets.HBox([self.play, self.frame])
 
     def _set_last_frame(self, n: int) -> None:
         """Let the player run to frame ``n`` (the shown frame is clipped to it, not redrawn)."""
@@ -183,6 +257,25 @@ class PlayerApp(App):
         raise TypeError(f"{type(self).__name__} must define show(k), the frame's redraw")
 
 
+class MoveApp(PlayerApp):
+    """A player of a move in a number of time steps that the ``steps`` box (BoundedIntText)
+    sets: a new number recomputes the move."""
+
+    def _make_steps(self, n: int, max_steps: int, interval_ms: int) -> widgets.HBox:
+        """``steps`` at ``n`` (1..max_steps), ``play`` and ``frame`` over 0..n, in one row."""
+        self.steps = widgets.BoundedIntText(
+            value=n, min=1, max=max_steps, description="time steps", **look(width_px=170)
+        )
+        player = self._make_player(n, interval_ms)
+        self._observe([self.steps])
+        return widgets.HBox([*player.children, self.steps])
+
+    def update(self):
+        """Recompute the move with the number of time steps in the box and redraw it."""
+        self._set_last_frame(int(self.steps.value))
+        return super().update()
+
+
 def check_int(x, name: str, lo: int, hi: int | None = None, *, what: str = "an integer") -> int:
     """``x`` as an int in ``lo..hi`` (``>= lo`` without ``hi``); bools are refused."""
     ok = not isinstance(x, bool) and isinstance(x, int | np.integer)
@@ -192,37 +285,46 @@ def check_int(x, name: str, lo: int, hi: int | None = None, *, what: str = "an i
     raise ValueError(f"{name}: expected {what} {where}, got {x!r}")
 
 
-def float_slider(
+def look(label_px: int | None = None, width_px: int = 420) -> dict:
+    """The apps' look of a control: ``style`` (label width [px]) and ``layout`` (width [px])."""
+    style = {} if label_px is None else {"style": {"description_width": f"{label_px}px"}}
+    return {**style, "layout": widgets.Layout(width=f"{width_px}px")}
+
+
+def slider(
     description: str,
     value: float,
     lo: float,
     hi: float,
     step: float,
     *,
+    integer: bool = False,
     fmt: str = ".1f",
     label_px: int = 110,
     width_px: int = 420,
     continuous: bool = True,
-) -> widgets.FloatSlider:
-    """A FloatSlider with the apps' look; ``value`` is clipped to ``lo..hi``."""
-    return widgets.FloatSlider(
-        value=float(np.clip(value, lo, hi)),
-        min=float(lo),
-        max=float(hi),
-        step=step,
+) -> widgets.FloatSlider | widgets.IntSlider:
+    """A FloatSlider (an IntSlider with ``integer``) with the apps' look.
+
+    ``value`` is clipped to ``lo..hi``; ``fmt`` is a FloatSlider's readout format.
+    """
+    kind = int if integer else float
+    extra = {} if integer else {"readout_format": fmt}
+    return (widgets.IntSlider if integer else widgets.FloatSlider)(
+        value=kind(np.clip(value, lo, hi)),
+        min=kind(lo),
+        max=kind(hi),
+        step=kind(step),
         description=description,
-        readout_format=fmt,
         continuous_update=continuous,
-        style={"description_width": f"{label_px}px"},
-        layout=widgets.Layout(width=f"{width_px}px"),
+        **extra,
+        **look(label_px, width_px),
     )
 
 
 def joint_slider(i: int, value_deg: float, lo_deg: float, hi_deg: float) -> widgets.FloatSlider:
     """The slider of joint ``i`` (0..5) in degrees, 0.1° steps, labelled as the pendant does."""
-    return float_slider(
-        f"q{i + 1} {JOINT_NAMES[i]} [°]", value_deg, lo_deg, hi_deg, 0.1, width_px=440
-    )
+    return slider(f"q{i + 1} {JOINT_NAMES[i]} [°]", value_deg, lo_deg, hi_deg, 0.1, width_px=440)
 
 
 def figure_widget(fig, width: int, height: int | None = None, **layout) -> go.FigureWidget:
@@ -242,6 +344,23 @@ def side_by_side(left, right) -> widgets.HBox:
     return widgets.HBox(
         [left, right], layout=widgets.Layout(flex_flow="row wrap", align_items="flex-start")
     )
+
+
+def column(items, width_px: int) -> widgets.VBox:
+    """``items`` (widgets) one below the other in a column ``width_px`` wide."""
+    return widgets.VBox(list(items), layout=widgets.Layout(width=f"{int(width_px)}px"))
+
+
+def heading(title: str, hint: str = DRAG_HINT) -> widgets.HTML:
+    """A column's heading: ``title`` in bold, then ``hint`` (HTML)."""
+    return widgets.HTML(f"<b>{title}</b> {hint}" if hint else f"<b>{title}</b>")
+
+
+def html_widget(css_class: str, value: str = "") -> widgets.HTML:
+    """An HTML widget (a readout, a table, a status line) with the CSS class ``css_class``."""
+    w = widgets.HTML(value)
+    w.add_class(css_class)
+    return w
 
 
 def key_html(text: str) -> str:

@@ -15,20 +15,16 @@ from ..kinematics import SLOT_LABELS, branch, fk, ik, tcp_transform
 from ..pendant import pendant_pose, rounded
 from ..robots import UR5E, RobotModel, get_model
 from ..scenarios import Q_HOME_2020
-from ._common import JointApp, PlayerApp, check_int, figure_widget, key_html, side_by_side
-
-__all__ = [
-    "SliderState",
-    "slider_state",
-    "readout_html",
-    "ik_table_html",
-    "JointSliderApp",
-    "joint_sliders",
-    "AnimationState",
-    "animation_state",
-    "AnimationApp",
-    "animation_app",
-]
+from ._common import (
+    JointApp,
+    MoveApp,
+    builds,
+    check_int,
+    figure_widget,
+    html_widget,
+    key_html,
+    side_by_side,
+)
 
 
 @dataclass(frozen=True)
@@ -152,7 +148,13 @@ class JointSliderApp(JointApp):
     """
 
     def __init__(
-        self, q0, model: RobotModel | str = UR5E, *, tcp=None, width: int = 560, height: int = 480
+        self,
+        q0=Q_HOME_2020,
+        model: RobotModel | str = UR5E,
+        *,
+        tcp=None,
+        width: int = 560,
+        height: int = 480,
     ):
         m = get_model(model)
         qa = check_vector(q0, "q0", 6)
@@ -172,22 +174,12 @@ class JointSliderApp(JointApp):
             showlegend=False,
             scene_camera_eye=dict(x=-0.8, y=-1.25, z=0.48),
         )
-        self.readout = widgets.HTML()
-        self.readout.add_class("labkit-readout")
-        self.table = widgets.HTML()
-        self.table.add_class("labkit-ik-table")
+        self.readout = html_widget("labkit-readout")
+        self.table = html_widget("labkit-ik-table")
         key = key_html(
             "Triads: x red, y green, z blue (base frame and TCP); dots: DH frame origins."
         )
-        left = widgets.VBox(
-            [
-                widgets.HTML("<b>Joint angles</b> (drag, or click a number and type)"),
-                *self.sliders,
-                self.readout,
-                widgets.HTML(key),
-            ],
-            layout=widgets.Layout(width="450px"),
-        )
+        left = self._joint_column(self.readout, widgets.HTML(key))
         super().__init__(
             [side_by_side(left, self.figure), self.table], css_class="labkit-joint-sliders"
         )
@@ -201,9 +193,8 @@ class JointSliderApp(JointApp):
         self.table.value = ik_table_html(state)
 
 
-def joint_sliders(
-    q0=Q_HOME_2020, model: RobotModel | str = UR5E, *, tcp=None, width: int = 560, height: int = 480
-) -> JointSliderApp:
+@builds(JointSliderApp)
+def joint_sliders(*args, **kwargs) -> JointSliderApp:
     """Six joint sliders in degrees driving a 3-D view, the pendant readout and the IK table.
 
     Parameters
@@ -217,11 +208,6 @@ def joint_sliders(
     width, height : int, optional
         Size of the 3-D view [px].
 
-    Returns
-    -------
-    JointSliderApp
-        An ``ipywidgets.VBox``; display it as the last expression of a cell.
-
     Examples
     --------
     >>> app = joint_sliders()
@@ -229,7 +215,7 @@ def joint_sliders(
     >>> app.state.pendant[:3].round(1)
     array([-359.3, -361.3,  487.8])
     """
-    return JointSliderApp(q0, model, tcp=tcp, width=width, height=height)
+    return JointSliderApp(*args, **kwargs)
 
 
 # --------------------------------------------------------------------------------------------
@@ -314,7 +300,7 @@ def joint_boxes(q, m: RobotModel, label: str) -> tuple[list, widgets.HBox]:
     )
 
 
-class AnimationApp(PlayerApp):
+class AnimationApp(MoveApp):
     """Start and end joints [°], number of time steps, Play; a 3-D view updated in place.
 
     Build it with :func:`animation_app`. Attributes: ``start``, ``end`` (6 number boxes each,
@@ -339,11 +325,7 @@ class AnimationApp(PlayerApp):
         self.model, self.tcp = m, tcp
         self.start, start_row = joint_boxes(qp[0], m, "start")
         self.end, end_row = joint_boxes(qp[-1], m, "end")
-        n = len(qp) - 1
-        self.steps = widgets.BoundedIntText(
-            value=n, min=1, max=500, description="time steps", layout=widgets.Layout(width="170px")
-        )
-        self._make_player(n, interval_ms)
+        controls = self._make_steps(len(qp) - 1, 500, interval_ms)
         # the app plays through the kernel (FigureWidget has no plotly frames)
         self.figure = figure_widget(
             plots.animation_scene(qp[0], qp[-1], m, tcp=tcp),
@@ -352,8 +334,7 @@ class AnimationApp(PlayerApp):
             margin=dict(b=0),
             legend_font_size=10,
         )
-        self._observe([*self.start, *self.end, self.steps])
-        controls = widgets.HBox([self.play, self.frame, self.steps])
+        self._observe([*self.start, *self.end])
         super().__init__([start_row, end_row, controls, self.figure], css_class="labkit-animation")
         self.update()
 
@@ -366,11 +347,6 @@ class AnimationApp(PlayerApp):
     def q_end(self) -> np.ndarray:
         """End joints [rad]."""
         return np.deg2rad([b.value for b in self.end])
-
-    def update(self) -> AnimationState:
-        """Take the start, end and steps from the controls; redraw both ghosts and the frame."""
-        self._set_last_frame(int(self.steps.value))
-        return super().update()
 
     def _compute(self) -> AnimationState:
         return self._state(self.frame.value)
@@ -393,17 +369,8 @@ class AnimationApp(PlayerApp):
         return self.state
 
 
-def animation_app(
-    q_start,
-    q_end,
-    steps: int = 10,
-    model: RobotModel | str = UR5E,
-    *,
-    tcp=None,
-    interval_ms: int = 200,
-    width: int = 760,
-    height: int = 520,
-) -> AnimationApp:
+@builds(AnimationApp)
+def animation_app(*args, **kwargs) -> AnimationApp:
     """An app that plays the linear joint-space move from ``q_start`` to ``q_end``.
 
     Parameters
@@ -420,10 +387,6 @@ def animation_app(
     width, height : int, optional
         Size of the 3-D view [px].
 
-    Returns
-    -------
-    AnimationApp
-
     Examples
     --------
     >>> app = animation_app(np.zeros(6), np.full(6, 0.5), steps=5)
@@ -431,6 +394,4 @@ def animation_app(
     >>> bool(np.allclose(app.state.q_path[app.state.k], 0.5))
     True
     """
-    return AnimationApp(
-        q_start, q_end, steps, model, tcp=tcp, interval_ms=interval_ms, width=width, height=height
-    )
+    return AnimationApp(*args, **kwargs)

@@ -29,23 +29,16 @@ from ._common import (
     OK_COLOR,
     WARN_COLOR,
     PlayerApp,
+    builds,
     check_int,
+    column,
     figure_widget,
-    float_slider,
+    heading,
+    html_widget,
     side_by_side,
+    slider,
     verdict_html,
 )
-
-__all__ = [
-    "TrajectoryFrames",
-    "trajectory_frames",
-    "ArcPreview",
-    "arc_preview",
-    "ArcApp",
-    "arc_app",
-    "DryRunApp",
-    "dry_run_app",
-]
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,12 +86,16 @@ class TrajectoryFrames:
         out = {tag: {c: v[k] for c, v in xyz.items()} for tag, xyz in self.robot.items()}
         cp = self.closest_points[k]
         out["plan/closest"] = plots.xyz_columns(cp if np.isfinite(cp).all() else np.zeros((0, 3)))
-        c = self.clearance[k]
-        out["clearance/now"] = {
-            "x": [float(self.x[k])] if np.isfinite(c) else [],
-            "y": [1000.0 * float(c)] if np.isfinite(c) else [],
-        }
+        out["clearance/now"] = clearance_marker(self.x[k], self.clearance[k])
         return out
+
+
+def clearance_marker(x: float, clearance: float) -> dict:
+    """The clearance plot's marker at abscissa ``x`` and ``clearance`` [m] (drawn in mm); no
+    marker where the clearance is not finite (an unreachable sample)."""
+    c = float(clearance)
+    ok = np.isfinite(c)
+    return {"x": [float(x)] if ok else [], "y": [1000.0 * c] if ok else []}
 
 
 def obstacle_list(obstacles) -> list:
@@ -466,13 +463,11 @@ class ArcApp(PlayerApp):
         self.T_goal = check_transforms(T_goal, "T_goal").copy()
         self.obstacles = obstacle_list(obstacles)
         self.n_samples, self.margin = int(n_samples), float(margin)
-        self.height = float_slider(
-            "height h [mm]", 1000 * h, 0.0, 1000.0 * float(h_max), 1.0, fmt=".0f"
-        )
-        self.angle = float_slider(
+        self.height = slider("height h [mm]", 1000 * h, 0.0, 1000.0 * float(h_max), 1.0, fmt=".0f")
+        self.angle = slider(
             "plane angle [°]", np.rad2deg(angle) % 360.0, 0.0, 360.0, 1.0, fmt=".0f"
         )
-        self._make_player(self.n_samples - 1, interval_ms, "sample", width="300px")
+        player = self._make_player(self.n_samples - 1, interval_ms, "sample", width="300px")
         self.state = pv = self._compute()
         self.figure = planning_widget(
             plots.planning_figure(
@@ -487,21 +482,20 @@ class ArcApp(PlayerApp):
             width,
             height,
         )
-        self.readout = widgets.HTML(arc_readout_html(pv, 0))
-        self.readout.add_class("labkit-arc-readout")
+        self.readout = html_widget("labkit-arc-readout", arc_readout_html(pv, 0))
         self._observe([self.height, self.angle])
         key = SCENE_KEY.replace("the TCP path", "the arc (green: free with the margin, red: not)")
-        left = widgets.VBox(
+        left = column(
             [
-                widgets.HTML("<b>The arc</b> (drag, or click a number and type)"),
+                heading("The arc"),
                 self.height,
                 self.angle,
-                widgets.HTML("<b>Follow it</b>"),
-                widgets.HBox([self.play, self.frame]),
+                heading("Follow it", ""),
+                player,
                 self.readout,
                 widgets.HTML(key),
             ],
-            layout=widgets.Layout(width="430px"),
+            430,
         )
         super().__init__([side_by_side(left, self.figure)], css_class="labkit-arc-app")
 
@@ -546,23 +540,8 @@ class ArcApp(PlayerApp):
         return traces
 
 
-def arc_app(
-    q_start,
-    T_goal,
-    obstacles=(),
-    model: RobotModel | str = UR5E,
-    *,
-    tcp=None,
-    h: float = 0.1,
-    angle: float = 0.0,
-    n_samples: int = 33,
-    margin: float = 0.01,
-    allow=(),
-    h_max: float = 0.3,
-    interval_ms: int = 120,
-    width: int = 700,
-    height: int = 760,
-) -> ArcApp:
+@builds(ArcApp)
+def arc_app(*args, **kwargs) -> ArcApp:
     """Sliders for the sine arc's height and plane angle; the arm follows it among the obstacles.
 
     Parameters
@@ -590,10 +569,6 @@ def arc_app(
     width, height : int
         Size of the figure (3-D scene and clearance plot) [px].
 
-    Returns
-    -------
-    ArcApp
-
     Examples
     --------
     >>> q0 = np.array([0.0, -1.2, 1.1, -0.9, 1.4, 0.0])
@@ -603,22 +578,7 @@ def arc_app(
     >>> app.preview.status, round(float(np.rad2deg(app.preview.angle)))
     ('free', 90)
     """
-    return ArcApp(
-        q_start,
-        T_goal,
-        obstacles,
-        model,
-        tcp=tcp,
-        h=h,
-        angle=angle,
-        n_samples=n_samples,
-        margin=margin,
-        allow=allow,
-        h_max=h_max,
-        interval_ms=interval_ms,
-        width=width,
-        height=height,
-    )
+    return ArcApp(*args, **kwargs)
 
 
 def dry_run_problems_html(run) -> str:
@@ -690,7 +650,7 @@ class DryRunApp(PlayerApp):
             idx = np.union1d(idx, [int(np.argmin(tr.clearance))])  # never skip the closest
         self.sample_index = idx
         self.frames = trajectory_frames(tr.q[idx], obs, m, tcp=tcp, allow=allow, x=tr.t[idx])
-        self._make_player(len(idx) - 1, interval_ms, "frame", width="300px")
+        player = self._make_player(len(idx) - 1, interval_ms, "frame", width="300px")
         # the dry run's own clearance (it follows set_tcp statements); the frames' otherwise
         self._clear = tr.clearance[idx] if tr.clearance is not None else self.frames.clearance
         self._lines = urscript.script_from_program(self.run.program).splitlines()
@@ -709,28 +669,19 @@ class DryRunApp(PlayerApp):
             width,
             height,
         )
-        self.script = widgets.HTML(script)
-        self.script.add_class("labkit-script")
-        self.problems = widgets.HTML(dry_run_problems_html(self.run))
-        self.problems.add_class("labkit-problems")
+        self.script = html_widget("labkit-script", script)
+        self.problems = html_widget("labkit-problems", dry_run_problems_html(self.run))
         key = SCENE_KEY.replace("the TCP path", "the TCP path of the dry run").replace(
             "base, TCP, goal", "base, TCP"
         )
-        left = widgets.VBox(
-            [self.problems, widgets.HBox([self.play, self.frame]), self.script, widgets.HTML(key)],
-            layout=widgets.Layout(width="430px"),
-        )
+        left = column([self.problems, player, self.script, widgets.HTML(key)], 430)
         super().__init__([side_by_side(left, self.figure)], css_class="labkit-dry-run")
 
     def _frame(self, k: int) -> tuple[dict, str]:
         """Trace data and the script HTML of frame ``k``."""
         traces = self.frames.traces(k)
         c = float(self._clear[k])
-        ok = np.isfinite(c)
-        traces["clearance/now"] = {
-            "x": [float(self.frames.x[k])] if ok else [],
-            "y": [1000 * c] if ok else [],
-        }
+        traces["clearance/now"] = clearance_marker(self.frames.x[k], c)
         i = int(self.run.statement[self.sample_index[k]])
         script = dry_run_script_html(
             self._lines, i, float(self.frames.x[k]), c, self.frames.closest[k]
@@ -749,20 +700,8 @@ class DryRunApp(PlayerApp):
         return traces
 
 
-def dry_run_app(
-    program,
-    q_start,
-    obstacles=(),
-    model: RobotModel | str = UR5E,
-    *,
-    tcp=None,
-    allow=(),
-    max_frames: int = 200,
-    interval_ms: int = 80,
-    width: int = 700,
-    height: int = 760,
-    **checks,
-) -> DryRunApp:
+@builds(DryRunApp)
+def dry_run_app(*args, **kwargs) -> DryRunApp:
     """Dry-run a URScript program and play it in the scene, with its problems and clearance.
 
     Nothing is sent anywhere: :func:`labkit.urscript.dry_run` simulates the moves kinematically
@@ -791,10 +730,6 @@ def dry_run_app(
         ``dt``, ``clearance_min``, ``singular_tol``, ``max_step`` of
         :func:`labkit.urscript.dry_run`.
 
-    Returns
-    -------
-    DryRunApp
-
     Examples
     --------
     >>> from labkit.scenarios import Q_HOME_2020
@@ -803,16 +738,4 @@ def dry_run_app(
     >>> app.run.ok, len(app.frames) <= 200
     (True, True)
     """
-    return DryRunApp(
-        program,
-        q_start,
-        obstacles,
-        model,
-        tcp=tcp,
-        allow=allow,
-        max_frames=max_frames,
-        interval_ms=interval_ms,
-        width=width,
-        height=height,
-        **checks,
-    )
+    return DryRunApp(*args, **kwargs)

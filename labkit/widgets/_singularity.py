@@ -16,16 +16,7 @@ from .._checks import check_vector
 from ..pendant import rounded
 from ..robots import UR5E, RobotModel, get_model
 from ..scenarios import Q_HOME_2020
-from ._common import JointApp, figure_widget, key_html, side_by_side
-
-__all__ = [
-    "singularity_presets",
-    "SingularityState",
-    "singularity_state",
-    "singularity_readout_html",
-    "SingularityApp",
-    "singularity_app",
-]
+from ._common import JointApp, builds, figure_widget, html_widget, key_html, side_by_side
 
 
 def singularity_presets(model: RobotModel | str = UR5E) -> dict:
@@ -204,7 +195,7 @@ class SingularityApp(JointApp):
 
     def __init__(
         self,
-        q0,
+        q0=Q_HOME_2020,
         model: RobotModel | str = UR5E,
         *,
         tcp=None,
@@ -229,8 +220,7 @@ class SingularityApp(JointApp):
         )
         s = self.state.singularities
         self.gauges = go.FigureWidget(plots.gauge_bars_figure(s.gauges, s.tolerances))
-        self.readout = widgets.HTML()
-        self.readout.add_class("labkit-singularity-readout")
+        self.readout = html_widget("labkit-singularity-readout")
         self.buttons = []
         for name in self.presets:
             b = widgets.Button(
@@ -248,17 +238,7 @@ class SingularityApp(JointApp):
             "velocity ellipsoid at the flange (TCP); triads: x red, y green, z blue."
         )
         buttons = widgets.HBox(self.buttons, layout=widgets.Layout(flex_flow="row wrap"))
-        left = widgets.VBox(
-            [
-                widgets.HTML("<b>Joint angles</b> (drag, or click a number and type)"),
-                *self.sliders,
-                buttons,
-                self.gauges,
-                self.readout,
-                widgets.HTML(key),
-            ],
-            layout=widgets.Layout(width="450px"),
-        )
+        left = self._joint_column(buttons, self.gauges, self.readout, widgets.HTML(key))
         super().__init__([side_by_side(left, self.figure)], css_class="labkit-singularity-app")
         self.update()
 
@@ -278,16 +258,8 @@ class SingularityApp(JointApp):
         self.readout.value = singularity_readout_html(state)
 
 
-def singularity_app(
-    q0=Q_HOME_2020,
-    model: RobotModel | str = UR5E,
-    *,
-    tcp=None,
-    presets=None,
-    ellipsoid_scale: float = 0.25,
-    width: int = 560,
-    height: int = 520,
-) -> SingularityApp:
+@builds(SingularityApp)
+def singularity_app(*args, **kwargs) -> SingularityApp:
     """Explore the three singularities: sliders [°], live gauges, tinted arm, ellipsoid.
 
     Parameters
@@ -304,10 +276,6 @@ def singularity_app(
     width, height : int, optional
         Size of the 3-D view [px].
 
-    Returns
-    -------
-    SingularityApp
-
     Examples
     --------
     >>> app = singularity_app()
@@ -315,12 +283,4 @@ def singularity_app(
     >>> app.state.nearest, bool(app.state.singularities.wrist)
     ('wrist', True)
     """
-    return SingularityApp(
-        q0,
-        model,
-        tcp=tcp,
-        presets=presets,
-        ellipsoid_scale=ellipsoid_scale,
-        width=width,
-        height=height,
-    )
+    return SingularityApp(*args, **kwargs)

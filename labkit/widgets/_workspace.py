@@ -20,18 +20,7 @@ from .. import collision, plots, workspace
 from .._checks import check_vector
 from ..robots import UR5E, RobotModel, get_model
 from ..scenarios import Q_HOME_2020, WORKSPACE_NEEDLE
-from ._common import App, figure_widget
-
-__all__ = [
-    "DSPACE_APP_NEEDLE",
-    "dspace_app_orientations",
-    "dspace_app_grid",
-    "dspace_app_table",
-    "DspaceAppState",
-    "dspace_app_state",
-    "DspaceApp",
-    "dspace_app",
-]
+from ._common import App, builds, figure_widget, html_widget, look, side_by_side, slider
 
 #: The explorer's needle obstacle: :data:`labkit.scenarios.WORKSPACE_NEEDLE`, one of the 2020
 #: obstacle needles, entry (-410, -110, 400) mm, target (-411, -111, 0) mm, radius 1.6 mm.
@@ -253,48 +242,24 @@ class DspaceApp(App):
         levels = np.unique(np.round(self.grid[:, 2], 9))
         options = [(f"{int(round(1000 * v))}", float(v)) for v in levels]
         z0 = float(levels[np.argmin(np.abs(levels - float(z_mm) / 1000.0))])
-        style = {"description_width": "150px"}
-        lay = widgets.Layout(width="420px")
         self.z = widgets.SelectionSlider(
             options=options,
             value=z0,
             description="slice z [mm]",
             continuous_update=True,
-            style=style,
-            layout=lay,
+            **look(150),
         )
-        self.min_coverage = widgets.IntSlider(
-            value=0,
-            min=0,
-            max=100,
-            step=5,
-            description="show coverage ≥ [%]",
-            continuous_update=True,
-            style=style,
-            layout=lay,
-        )
-        self.tool = widgets.IntSlider(
-            value=int(tool_mm),
-            min=0,
-            max=250,
-            step=25,
-            description="tool length [mm]",
-            continuous_update=False,
-            style=style,
-            layout=lay,
+        self.min_coverage = slider("show coverage ≥ [%]", 0, 0, 100, 5, integer=True, label_px=150)
+        self.tool = slider(
+            "tool length [mm]", tool_mm, 0, 250, 25, integer=True, label_px=150, continuous=False
         )
         self.orientations = widgets.Dropdown(
-            options=list(self.sets),
-            value=orientation_set,
-            description="orientations",
-            style=style,
-            layout=lay,
+            options=list(self.sets), value=orientation_set, description="orientations", **look(150)
         )
         self.needle = widgets.Checkbox(
             value=bool(needle_on), description="needle obstacle", indent=False
         )
-        self.status = widgets.HTML()
-        self.status.add_class("labkit-dspace-status")
+        self.status = html_widget("labkit-dspace-status")
         self._cache = {}
         self.compute_seconds = 0.0
         self.table = self._table()
@@ -328,11 +293,9 @@ class DspaceApp(App):
         left = widgets.VBox([self.z, self.min_coverage, self.tool])
         right = widgets.VBox([self.orientations, self.needle, self.status])
         controls = widgets.HBox([left, right], layout=widgets.Layout(flex_flow="row wrap"))
-        figures = widgets.HBox(
-            [self.figure, self.heatmap],
-            layout=widgets.Layout(flex_flow="row wrap", align_items="flex-start"),
+        super().__init__(
+            [controls, side_by_side(self.figure, self.heatmap)], css_class="labkit-dspace"
         )
-        super().__init__([controls, figures], css_class="labkit-dspace")
         self.update()
 
     def _key(self) -> tuple:
@@ -410,21 +373,8 @@ class DspaceApp(App):
         )
 
 
-def dspace_app(
-    *,
-    q=Q_HOME_2020,
-    model: RobotModel | str = UR5E,
-    lo=GRID_LO,
-    hi=GRID_HI,
-    step=GRID_STEP,
-    tool_mm: int = 100,
-    z_mm: int = 450,
-    orientation_set: str = "2020 set (128 distinct)",
-    needle_on: bool = False,
-    needle=DSPACE_APP_NEEDLE,
-    width: int = 560,
-    height: int = 500,
-) -> DspaceApp:
+@builds(DspaceApp)
+def dspace_app(**kwargs) -> DspaceApp:
     """The dspace explorer: a 3-D coverage map, a slice by height, tool and obstacle controls.
 
     Coverage is the fraction of an orientation set that the tool reaches at each grid position
@@ -455,11 +405,6 @@ def dspace_app(
     width, height : int, optional
         Size of the 3-D view [px]; the heatmap is ``height`` tall.
 
-    Returns
-    -------
-    DspaceApp
-        An ``ipywidgets.VBox``; display it as the last expression of a cell.
-
     Examples
     --------
     >>> app = dspace_app()
@@ -471,17 +416,4 @@ def dspace_app(
     >>> app.state.n_dexterous > before
     True
     """
-    return DspaceApp(
-        q=q,
-        model=model,
-        lo=lo,
-        hi=hi,
-        step=step,
-        tool_mm=tool_mm,
-        z_mm=z_mm,
-        orientation_set=orientation_set,
-        needle_on=needle_on,
-        needle=needle,
-        width=width,
-        height=height,
-    )
+    return DspaceApp(**kwargs)

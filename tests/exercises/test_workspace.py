@@ -1,6 +1,6 @@
 """Chapter 7 self-checks: reference solutions pass, wrong answers get a hint, nothing raises.
 
-The reference solutions (tests/solutions/dspace.py) are written without labkit; the wrong answers
+The reference solutions (tests/solutions/workspace.py) are written without labkit; the wrong answers
 below are the mistakes the hints are meant to catch.
 """
 
@@ -12,7 +12,7 @@ import pytest
 from labkit import exercises as ex
 from labkit import workspace as ws
 from labkit.exercises import _workspace
-from tests.solutions import dspace as sol
+from tests.solutions import workspace as sol
 
 # ---------------------------------------------------------------------- coverage_from_valid
 

@@ -51,6 +51,17 @@ def test_obstacles_are_drawn_where_they_are():
     assert np.allclose(np.linalg.norm(sv - ball.center, axis=-1), 0.05, atol=1e-6)
 
 
+def test_a_patient_is_drawn_where_the_obstacle_drawing_puts_it():
+    box = C.Box.from_bounds((-0.8, -0.3), (-0.2, 0.2), (-0.3, 0.0))
+    for patient in (TABLE, box, C.Plane([-0.5, 0.0, 0.0], [0.0, 0.0, 1.0])):
+        alone = P.add_patient(go.Figure(), patient, plane_size=(0.4, 0.4))
+        among = P.add_scene_obstacles(go.Figure(), [patient], plane_size=(0.4, 0.4))
+        np.testing.assert_array_equal(_xyz(alone.data[0]), _xyz(among.data[0]))
+    planes = C.Plane(np.zeros((2, 3)), [[0, 0, 1], [0, 1, 0]])
+    with pytest.raises(ValueError, match="patient: expected a single obstacle"):
+        P.add_patient(go.Figure(), planes)
+
+
 def test_batched_obstacles_make_one_legend_entry():
     needles = C.Needle(np.zeros((3, 3)), [[0, 0, 0.1], [0.1, 0, 0.1], [0, 0.1, 0.1]], 0.01)
     planes = C.Plane(np.zeros((2, 3)), [[0, 0, 1], [0, 1, 0]])
