@@ -47,7 +47,8 @@ NB ?= notebooks/*.ipynb
 strip-notebooks: setup
 	$(PY) -m tests.tools.notebooks refresh $(NB)
 
-# The optional peers (roboticstoolbox, pinocchio) go into .venv too; the tests never need them.
+# The optional peers (roboticstoolbox, pinocchio, ur-analytic-ik) go into .venv too; only the
+# skip-without-it peer cross-check test uses one.
 benchmarks: setup
 	$(PY) -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements.txt
 	$(PY) -m benchmarks

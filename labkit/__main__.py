@@ -65,10 +65,58 @@ def _load(path, procedure: str) -> lkio.Recording:
     if rec.procedure != procedure:
         raise _Failure(
             f"{path}: recorded for the {rec.procedure} procedure (sidecar "
-            f"'procedure'), not {procedure}; run `python -m labkit calibrate "
-            f"{rec.procedure} {path}`"
+            f"'procedure'), not {procedure}; run `{_command_for(rec.procedure, path)}`"
         )
     return rec
+
+
+def _command_for(procedure: str, path) -> str:
+    """The command that analyses a recording of ``procedure`` (accuracy is its own command)."""
+    if procedure == "accuracy":
+        return f"python -m labkit accuracy {path}"
+    return f"python -m labkit calibrate {procedure} {path}"
+
+
+#: A fit is refused when one pose's residual exceeds this many times the stated noise
+#: (``--accept-outliers`` turns the refusal into a warning).
+OUTLIER_FACTOR = 20.0
+#: The noise assumed when the sidecar states none (``generator.noise_model``): position
+#: 0.1 mm per axis (the largest repeatability Universal Robots publishes, CB3's ±0.1 mm;
+#: labkit.robots has no per-model repeatability), force 3.5 N and torque 0.2 N·m per axis (the
+#: e-Series F/T sensor's stated precision).
+DEFAULT_NOISE = {
+    "position_sigma_mm_per_axis": 0.1,
+    "force_sigma_N_per_axis": 3.5,
+    "torque_sigma_Nm_per_axis": 0.2,
+}
+
+
+def _noise(rec: lkio.Recording, key: str) -> tuple[float, str]:
+    stated = rec.meta.get("generator", {}).get("noise_model", {}) if rec.meta["simulated"] else {}
+    if key in stated:
+        return float(stated[key]), "the sidecar's generator.noise_model"
+    return DEFAULT_NOISE[key], "labkit's default, the sidecar states none"
+
+
+def _check_outliers(rec, norms, key: str, scale: float, unit: str, what: str, args) -> None:
+    """Refuse (``--accept-outliers``: warn about) the worst pose beyond OUTLIER_FACTOR x noise."""
+    sigma, source = _noise(rec, key)
+    limit = OUTLIER_FACTOR * sigma
+    norms = np.asarray(norms, dtype=np.float64) * scale
+    bad = ~(norms <= limit)
+    if not bad.any():
+        return
+    k = int(np.argmax(np.where(np.isfinite(norms), norms, np.inf)))
+    text = (
+        f"{rec.path}: pose {k} has a {what} residual of {norms[k]:.4g} {unit}, more than "
+        f"{OUTLIER_FACTOR:g} x the stated noise ({sigma:g} {unit} per axis, {source}) = "
+        f"{limit:.4g} {unit}; {int(bad.sum())} pose(s) out: re-record pose {k} (a mistyped "
+        "number, a slipped tool or a pose from another session?)"
+    )
+    if getattr(args, "accept_outliers", False):
+        warnings.warn(text + " -- accepted (--accept-outliers)", stacklevel=2)
+        return
+    raise _Failure(text + "; or pass --accept-outliers to use the fit anyway")
 
 
 def _header(rec: lkio.Recording, what: str, n: int) -> str:
@@ -76,8 +124,11 @@ def _header(rec: lkio.Recording, what: str, n: int) -> str:
     return f"{what} from {rec.path}: {n} poses ({rec.meta['format']} recording, {sim})"
 
 
-def _tcp(rec: lkio.Recording, out: dict) -> list[str]:
+def _tcp(rec: lkio.Recording, out: dict, args=None) -> list[str]:
     res = cal.tcp_position(rec.flange_poses())
+    _check_outliers(
+        rec, res.residual_norms, "position_sigma_mm_per_axis", 1e3, "mm", "position", args
+    )
     metres = ("residuals", "residual_norms", "rms", "max", "std_tcp", "std_point", "sigma")
     out.update(_fields_of(res, "cov"))
     out["units"] = {
@@ -109,7 +160,7 @@ def _tcp(rec: lkio.Recording, out: dict) -> list[str]:
     return lines
 
 
-def _plane(rec: lkio.Recording, out: dict) -> list[str]:
+def _plane(rec: lkio.Recording, out: dict, args=None) -> list[str]:
     labels = list(rec.labels())
     P = rec.tcp_poses()[:, :3]
     order = [labels.index("origin"), labels.index("x_axis"), labels.index("y_axis")]
@@ -118,6 +169,11 @@ def _plane(rec: lkio.Recording, out: dict) -> list[str]:
     T3 = cal.plane_from_points(*P[order[:3]])
     if len(order) > 3:
         fit = cal.plane_fit(P[order])
+        dist = np.full(len(labels), 0.0)
+        dist[order] = np.abs(fit.residuals)  # indexed by file row, as the message names it
+        _check_outliers(
+            rec, dist, "position_sigma_mm_per_axis", 1e3, "mm", "distance-to-plane", args
+        )
         T = np.asarray(fit.T_base_plane)
         out.update(_fields_of(fit, "T_base_plane", "n_points"))  # the plane in use: below
         out["T_base_plane_3_points"] = T3
@@ -186,9 +242,20 @@ def _plane(rec: lkio.Recording, out: dict) -> list[str]:
     return lines
 
 
-def _payload(rec: lkio.Recording, out: dict) -> list[str]:
+def _payload(rec: lkio.Recording, out: dict, args=None) -> list[str]:
     res = cal.payload(
-        rec.flange_poses(), rec.wrenches(), wrench_frame=rec.wrench_frame, gravity=rec.gravity
+        rec.flange_poses(),
+        rec.wrenches(),
+        wrench_frame=rec.wrench_frame,
+        gravity=rec.gravity,
+        model=rec.model,
+    )
+    r = np.asarray(res.residuals)
+    _check_outliers(
+        rec, np.abs(r[:, :3]).max(axis=1), "force_sigma_N_per_axis", 1.0, "N", "force", args
+    )
+    _check_outliers(
+        rec, np.abs(r[:, 3:]).max(axis=1), "torque_sigma_Nm_per_axis", 1.0, "N·m", "torque", args
     )
     units = {
         **dict.fromkeys(("mass", "std_mass"), "kg"),
@@ -245,7 +312,7 @@ def _run_calibrate(args, stdout, stderr) -> int:
     }
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        lines = _CALIBRATIONS[args.procedure](rec, out)
+        lines = _CALIBRATIONS[args.procedure](rec, out, args)
     if rec.meta["simulated"]:
         out["ground_truth"] = dict(rec.meta["ground_truth"])
     if out.get("urscript"):
@@ -262,6 +329,13 @@ def _add_calibrate(subparsers) -> None:
     p.add_argument("procedure", choices=sorted(_CALIBRATIONS), help="which calibration")
     p.add_argument("file", help="the recording (.csv; its sidecar .json beside it)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    p.add_argument(
+        "--accept-outliers",
+        action="store_true",
+        dest="accept_outliers",
+        help=f"use a fit with a pose whose residual exceeds {OUTLIER_FACTOR:g} x the stated "
+        "noise (refused by default)",
+    )
     p.set_defaults(func=_run_calibrate)
 
 
@@ -500,8 +574,7 @@ def _run_accuracy(args, stdout, stderr) -> int:
             if rec.procedure != "accuracy":
                 raise _Failure(
                     f"{path}: recorded for the {rec.procedure} procedure, not an "
-                    f"accuracy test; run `python -m labkit calibrate "
-                    f"{rec.procedure} {path}`"
+                    f"accuracy test; run `{_command_for(rec.procedure, path)}`"
                 )
             tol = args.tol_mm if args.tol_mm is not None else rec.tolerance_mm
             out.update(kind="session", simulated=rec.meta["simulated"], tol_mm=tol)

@@ -30,6 +30,9 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _F64 = np.float64
 _constants: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+#: |sin q5| below which the batched path blends q6 towards q6_ref (kinematics._blend_q6): such
+#: poses are left to it
+BLEND_H = 1e-6
 
 
 def _consts(m: RobotModel) -> tuple:
@@ -195,7 +198,7 @@ def jacobian(q, m: RobotModel) -> np.ndarray | None:
 def _ik_slots(e: list, m: RobotModel, q6r: float, tol: float, mask: bool = True):
     """``kinematics._ik_ur`` for one flange pose (12 entries): 8 x 6 floats (flat), 8 flags.
 
-    ``None`` at the wrist singularity (|sin q5| < 1e-12), which the batched code handles.
+    ``None`` near the wrist singularity (|sin q5| < ``BLEND_H``), which the batched code handles.
     """
     d1, a2, a3, d4, d5, d6, off, has_off, _, _ = _consts(m)
     nx, ox, ax, px, ny, oy, ay, py, nz, oz, az, pz = e
@@ -221,7 +224,7 @@ def _ik_slots(e: list, m: RobotModel, q6r: float, tol: float, mask: bool = True)
         zx = nx * S1 - ny * C1
         zy = ox * S1 - oy * C1
         h = sqrt(zx * zx + zy * zy)
-        if h < 1e-12:
+        if h < BLEND_H:
             return None
         t5p = atan2(h, c5)
         hinv = 1.0 / h
@@ -293,7 +296,13 @@ def _q6_ref(q6_ref) -> float | None:
 
 
 def ik(T, m: RobotModel, tcp, q6_ref, tol: float):
-    """``(q (8, 6), valid (8,))`` of one pose on a UR-shaped table, or ``None``."""
+    """``(q (8, 6), valid (8,))`` of one pose on a UR-shaped table, or ``None``.
+
+    ``tol`` arrives checked by :func:`labkit.kinematics.ik`; any other (NaN, negative, above
+    1e-6, not a float) gives ``None``, so the batched path raises its error.
+    """
+    if type(tol) is not float or not 0.0 <= tol <= 1e-6:
+        return None
     q6r = _q6_ref(q6_ref)
     if q6r is None:
         return None

@@ -60,6 +60,7 @@ __all__ = [
     "urscript_set_target_payload",
     "GRAVITY",
     "FULL_RATING_COG_OFFSET",
+    "allowed_payload_mass",
 ]
 
 #: Magnitude of gravity the UR controller uses [m/s²] (Universal Robots' controller configuration:
@@ -74,6 +75,41 @@ GRAVITY = 9.82
 #: reference data, so this is labkit's conservative stand-in, not UR's curve. Check the figure in
 #: your robot's manual.
 FULL_RATING_COG_OFFSET = 0.1
+
+
+def allowed_payload_mass(
+    offset, model: RobotModel = UR5E, *, full_rating_offset: float = FULL_RATING_COG_OFFSET
+):
+    r"""Largest payload mass labkit's envelope allows with its CoG ``offset`` from the flange.
+
+    Parameters
+    ----------
+    offset : array_like, shape (...)
+        Distance of the payload's centre of gravity from the centre of the tool flange [m].
+    model : RobotModel, optional
+    full_rating_offset : float, optional
+        CoG offset up to which the full rated mass is allowed [m]
+        (:data:`FULL_RATING_COG_OFFSET`, labkit's stand-in for the manual's figure).
+
+    Returns
+    -------
+    mass_max : ndarray, shape (...)
+        Allowed mass [kg].
+
+    Notes
+    -----
+    .. math:: m_\max(r) = m_\text{rated} \min(1, r_0 / r)
+
+    (the rated mass up to :math:`r_0`, a constant static moment about the flange beyond).
+
+    Examples
+    --------
+    >>> allowed_payload_mass([0.05, 0.2]).tolist()
+    [5.0, 2.5]
+    """
+    m_max, r0 = float(model.payload_max), float(full_rating_offset)
+    offset = np.asarray(offset, dtype=np.float64)
+    return np.where(offset <= r0, m_max, m_max * r0 / np.maximum(offset, r0))
 
 
 class PayloadRatingWarning(UserWarning):
@@ -118,6 +154,16 @@ def _rotations_positions(
         T = check_transforms(arr, name)
     elif arr.ndim >= 2 and arr.shape[-1] == 6:
         check_vectors(arr, name, 6)
+        ang = np.linalg.norm(arr[..., 3:], axis=-1)
+        if np.any(ang > 2 * np.pi * (1 + 1e-6)):
+            k = tuple(int(i) for i in np.argwhere(ang > 2 * np.pi * (1 + 1e-6))[0])
+            warnings.warn(
+                f"{name}: pose {k[-1] if len(k) == 1 else k} has a rotation vector of norm "
+                f"{ang[k]:.6g} > 2π: THESE LOOK LIKE DEGREES -- UR pose6 rotation vectors are in "
+                "radians (np.deg2rad them); the result computed from them is wrong",
+                UserWarning,
+                stacklevel=3,
+            )
         T = transform_from_pose6(arr)
     else:
         shape = "(" + ", ".join(str(s) for s in arr.shape) + ("," if arr.ndim == 1 else "") + ")"
@@ -158,6 +204,20 @@ def _pose_count(R: np.ndarray, poses: str, more: str) -> int:
             f"flange_poses: expected at least 4 {poses}, got {n}; add {4 - n} more{more}"
         )
     return n
+
+
+def _angle_deg(x, name: str) -> float:
+    """A scalar angle between two orientations [deg]: finite, in [0, 180]."""
+    a = as_float_array(x, name)
+    if a.shape != ():
+        raise ValueError(f"{name}: expected a scalar angle [deg], got shape {a.shape}")
+    v = float(a)
+    if not 0.0 <= v <= 180.0:
+        raise ValueError(
+            f"{name}: expected an angle in [0, 180] deg (two orientations differ by at most "
+            f"180°), got {v!r}"
+        )
+    return v
 
 
 def _distinct_poses(R: np.ndarray, min_angle: float, rule: str) -> tuple[np.ndarray, np.ndarray]:
@@ -337,7 +397,8 @@ def tcp_position(
         Base-to-flange poses :math:`(R_i, p_i)` as UR pose6 [m, rad] or transforms, recorded with
         the TCP offset set to zero, each with the tool tip on the same point.
     min_rotation_deg : float, optional
-        Two poses closer than this in orientation [deg] are rejected as a repeated pose (default 1).
+        Two poses closer than this in orientation [deg] are rejected as a repeated pose (default 1;
+        in [0, 180], else ValueError).
     max_condition : float, optional
         Largest accepted condition number of the least-squares system (default 100: the TCP error
         would then be up to 100 times the pose noise).
@@ -381,7 +442,7 @@ def tcp_position(
     >>> res.tcp.round(9) + 0.0, float(res.rms) < 1e-12
     (array([0.  , 0.  , 0.15]), True)
     """
-    min_rot = float(as_float_array(min_rotation_deg, "min_rotation_deg"))
+    min_rot = _angle_deg(min_rotation_deg, "min_rotation_deg")
     max_cond = check_positive(max_condition, "max_condition")
     R, p = _rotations_positions(flange_poses, "flange_poses")
     what = "poses touching the same point with different orientations"
@@ -1002,7 +1063,7 @@ def payload(
     m_max = float(model.payload_max)
     r0 = check_positive(full_rating_offset, "full_rating_offset")
     offset = np.linalg.norm(cog, axis=-1)
-    allowed = np.where(offset <= r0, m_max, m_max * r0 / np.maximum(offset, r0))
+    allowed = allowed_payload_mass(offset, model, full_rating_offset=r0)
     for bad, text in (
         (
             ~(mass > 0),

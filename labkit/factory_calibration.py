@@ -6,7 +6,8 @@ the controller's ``calibration.conf`` (DH deltas added to the nominal table,
 joint; :func:`model_from_joint_transforms` turns it into a standard DH table with the same forward
 kinematics). :func:`load_calibration` reads either file through
 :func:`labkit.io.read_factory_calibration`. Every calibrated model is compared with its nominal
-table at the zero pose (:func:`flange_offset`), which rejects broken files.
+table (:func:`flange_offset`) at :data:`N_CHECK_POSES` configurations spread over the joint space,
+not only at the zero pose where deltas can cancel, which rejects broken files.
 
 This module sits above :mod:`labkit.kinematics` (the check runs ``fk``); :mod:`labkit.robots`
 holds the published tables and forwards these names for compatibility. The two file forms and the
@@ -78,19 +79,88 @@ def flange_offset(model, nominal=None, q=None):
     return dist, rotation_angle(Ta[..., :3, :3], Tb[..., :3, :3])
 
 
+def _check_configurations() -> np.ndarray:
+    """The configurations :func:`load_calibration` compares a calibrated model with its nominal
+    table at: the zero pose, then a 6-D Halton set (bases 2, 3, 5, 7, 11, 13; fixed, so every
+    run checks the same poses) filling ±180° on every joint, shape (:data:`N_CHECK_POSES`, 6)."""
+    n = N_CHECK_POSES - 1
+    out = np.zeros((N_CHECK_POSES, 6))
+    for j, base in enumerate((2, 3, 5, 7, 11, 13)):
+        k = np.arange(1, n + 1)
+        f, r = np.ones(n), np.zeros(n)
+        while np.any(k > 0):
+            f /= base
+            r += f * (k % base)
+            k //= base
+        out[1:, j] = (2.0 * r - 1.0) * np.pi
+    out.setflags(write=False)
+    return out
+
+
+#: How many configurations a calibrated model is checked at (:func:`_check_configurations`).
+N_CHECK_POSES = 512
+_CHECK_Q = None
+
+
 def _checked_calibrated(
     model: RobotModel, what: str, max_offset_mm: float, max_offset_deg: float
 ) -> RobotModel:
-    """Reject a calibration whose zero-pose flange is far from nominal (a broken file)."""
-    dist, ang = flange_offset(model, model.nominal)
-    dist_mm, ang_deg = float(dist) * 1e3, float(np.rad2deg(ang))
-    if not (dist_mm <= max_offset_mm and ang_deg <= max_offset_deg):
+    """Reject a calibration whose flange is far from nominal at any checked pose (a broken file).
+
+    Deltas can cancel at the zero pose (a2 +100 mm, a3 -100 mm) and still move the flange by
+    150 mm at a working pose, so the check runs over :data:`N_CHECK_POSES` configurations spread
+    over the joint space, and names the worst.
+    """
+    global _CHECK_Q
+    if _CHECK_Q is None:
+        _CHECK_Q = _check_configurations()
+    dist, ang = flange_offset(model, model.nominal, _CHECK_Q)
+    dist_mm, ang_deg = dist * 1e3, np.rad2deg(ang)
+    over = np.maximum(dist_mm / max_offset_mm, ang_deg / max_offset_deg)
+    if not np.all(over <= 1.0):  # NaN fails too
+        k = int(np.argmax(np.where(np.isnan(over), np.inf, over)))
+        q_deg = ", ".join(f"{v:.0f}" for v in np.rad2deg(_CHECK_Q[k]))
         raise ValueError(
-            f"{what}: expected the zero-pose flange within {max_offset_mm:g} mm and "
-            f"{max_offset_deg:g}° of nominal {model.nominal.name} (a factory calibration moves it "
-            f"by a few mm), got {dist_mm:.1f} mm and {ang_deg:.2f}°. {_ATAN_FIX}"
+            f"{what}: expected the flange within {max_offset_mm:g} mm and {max_offset_deg:g}° of "
+            f"nominal {model.nominal.name} at every one of {N_CHECK_POSES} configurations spread "
+            f"over ±180° per joint (a factory calibration moves it by a few mm), got "
+            f"{dist_mm[k]:.1f} mm and {ang_deg[k]:.2f}° at q = [{q_deg}]° (at the zero pose "
+            f"{dist_mm[0]:.1f} mm and {ang_deg[0]:.2f}°). {_ATAN_FIX}"
         )
     return model
+
+
+def _check_deltas(what: str, dt, da, dd, dal, max_mm: float, max_deg: float) -> None:
+    """Per-joint plausibility of DH deltas: within ``max_mm`` and ``max_deg`` where the DH
+    parameters are well defined; the error names the joint.
+
+    Joints 2, 3 and 4 are parallel, which makes their d, and a2, a3, theta2 .. theta4, trade off
+    against each other: real controller files carry d2 = -204 m, d3 = +203 m, theta3 = 6.5 rad
+    (Universal_Robots_ROS_Driver's calibration tests, and data/real/ur5e_weijieyong). Only the
+    sums d2 + d3 + d4 and theta2 + theta3 + theta4 (wrapped) are bounded for them; the flange
+    check over many configurations (:func:`_checked_calibrated`) covers what they do together.
+    """
+    deg = np.rad2deg(1.0)
+    checks = [("delta_alpha", j, dal[j], max_deg, "°", deg) for j in range(6)]
+    checks += [("delta_a", j, da[j], max_mm, "mm", 1e3) for j in (0, 3, 4, 5)]
+    checks += [("delta_d", j, dd[j], max_mm, "mm", 1e3) for j in (0, 4, 5)]
+    checks += [("delta_theta", j, wrap_angle(dt[j]), max_deg, "°", deg) for j in (0, 4, 5)]
+    checks += [
+        ("delta_d", "1:4", float(np.sum(dd[1:4])), max_mm, "mm", 1e3),
+        ("delta_theta", "1:4", float(wrap_angle(np.sum(dt[1:4]))), max_deg, "°", deg),
+    ]
+    for key, j, v, bound, unit, scale in checks:
+        if not abs(v) * scale <= bound:
+            which = (
+                f"{key}[{j}] (joint {j + 1})"
+                if isinstance(j, int)
+                else f"the sum of {key}[1], [2], [3] (parallel joints 2-4)"
+            )
+            raise ValueError(
+                f"{what}: {which}: expected within ±{bound:g} {unit} (a factory calibration "
+                f"moves it by a few mm or tenths of a degree), got {v * scale:.6g} {unit}; a "
+                "unit slip, a shifted list or another robot's file?"
+            )
 
 
 def _calibrated(nominal: RobotModel, theta, d, a, alpha, source: str) -> RobotModel:
@@ -169,6 +239,7 @@ def model_from_dh_deltas(
     nom = _nominal_arg(nominal)
     dt, da = check_vector(delta_theta, "delta_theta", 6), check_vector(delta_a, "delta_a", 6)
     dd, dal = check_vector(delta_d, "delta_d", 6), check_vector(delta_alpha, "delta_alpha", 6)
+    _check_deltas(source, dt, da, dd, dal, max_offset_mm, max_offset_deg)
     m = _calibrated(nom, nom.theta_offset + dt, nom.d + dd, nom.a + da, nom.alpha + dal, source)
     return _checked_calibrated(m, source, max_offset_mm, max_offset_deg)
 
@@ -354,7 +425,9 @@ def load_calibration(
         R = Rx(roll) Ry(pitch) Rz(yaw) (Eigen ``eulerAngles(0, 1, 2)``); ``"urdf"`` is how
         ur_description reads them, R = Rz(yaw) Ry(pitch) Rx(roll). Ignored for ``.conf`` files.
     max_offset_mm, max_offset_deg : float, optional
-        Largest accepted distance [mm] and rotation [deg] of the zero-pose flange from nominal.
+        Largest accepted distance [mm] and rotation [deg] of the flange from nominal, at every
+        one of :data:`N_CHECK_POSES` configurations (the zero pose and a fixed Halton set over
+        ±180° per joint); for a ``.conf`` also the bound of each well-defined DH delta.
 
     Returns
     -------
@@ -369,8 +442,9 @@ def load_calibration(
     labkit.io.RecordingError
         (a ``ValueError``) naming the file: missing, of neither form, or malformed.
     ValueError
-        When the zero-pose flange is farther from nominal than the limits (e.g. files written by
-        ur_calibration before its 2024 atan/atan2 fix).
+        When the flange is farther from nominal than the limits at any checked configuration
+        (the message names the worst; e.g. files written by ur_calibration before its 2024
+        atan/atan2 fix, or deltas that cancel at q = 0), or a ``.conf`` delta out of bounds.
 
     Examples
     --------

@@ -447,37 +447,76 @@ class IKResult:
         return self.valid.sum(axis=-1)
 
 
-def _reachable_free_q6(c6, s6, sing, C1, S1, n, o, w, d5, r_min, r_max) -> None:
-    """At the wrist singularity, move the free q6 (in place) just enough to reach, if q6_ref can't.
+#: |sin q5| below which q6 is not computed from the pose at all (division guard only)
+_SING_H = 1e-300
+#: |sin q5| below which q6 may be blended towards q6_ref (beyond it q6 comes from the pose)
+_BLEND_H = _single.BLEND_H
+#: q6 moves to q6_ref while |sin q5| * |q6 - q6_ref| (about the pose change) is below this
+_BLEND_S = 1e-12
+#: largest |sin q5| * |Δq6| (about the pose change) accepted to turn q6 into reach
+_FIX_S = 4e-12
 
-    With sin q5 = 0 only q4 ± q6 is fixed; q6 turns z4 = -(s6 n + c6 o) in the arm plane, and so
-    moves the wrist-1 origin o4 = w - d5 z4 on a circle of radius d5 around the wrist centre. The
-    planar elbow reaches o4 only at a shoulder distance in [r_min, r_max]. When q6_ref puts o4
-    outside, take the nearest point of the circle at the nearest admissible distance (the
-    upright pose, stretched and wrist-singular at once, is such a case).
+
+def _smoothstep(x):
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def _blend_q6(c6, s6, t6, h, q6r, near):
+    """Near the wrist singularity, move q6 (shape (2, 2, k)) continuously towards ``q6_ref``.
+
+    With s5 = h the pose fixes q6 only to about 1e-16 / h, and turning q6 by δ (q4 by -δ)
+    changes the pose by about h |δ|. So q6 becomes ``q6_ref + w δ``, with the weight w a smooth
+    function of max(h |δ| / _BLEND_S, h / _BLEND_H) that is 0 below 0.1 and 1 from 1 on: where
+    q6_ref is as good an answer as the pose's own q6 (exactly at the singularity, and for the
+    robot's own configuration) it is taken; elsewhere the pose's q6. Continuous in the pose.
     """
-    idx = np.nonzero(sing)
+    nb = np.broadcast_to(near[:, None, :], t6.shape)
+    d = np.remainder(t6 - q6r + np.pi, 2 * np.pi) - np.pi
+    hb = h[:, None, :]
+    u = np.maximum(hb * np.abs(d) / _BLEND_S, hb / _BLEND_H)
+    w = _smoothstep((u - 0.1) / 0.9)
+    t6n = np.where(nb, q6r + w * d, t6)
+    return np.where(nb, np.cos(t6n), c6), np.where(nb, np.sin(t6n), s6), t6n
+
+
+def _reachable_free_q6(c6, s6, t6, near, h, C1, S1, n, o, w, d5, r_min, r_max) -> None:
+    """Near the wrist singularity, turn q6 (in place) just enough to reach, if the pose allows.
+
+    At sin q5 = 0 only q4 ± q6 is fixed; q6 turns z4 = -(s6 n + c6 o) in the arm plane, and so
+    moves the wrist-1 origin o4 = w - d5 z4 on a circle of radius d5 around the wrist centre. The
+    planar elbow reaches o4 only at a shoulder distance in [r_min, r_max]. When q6 puts o4
+    outside, take the nearest point of the circle at the nearest admissible distance (the
+    upright pose, stretched and wrist-singular at once, is such a case). With sin q5 = h > 0
+    turning q6 by Δ changes the pose by about h |Δ|: the turn is taken only while that stays
+    below ``_FIX_S`` (rounding noise in q6 near the singularity, or the free q6 at it).
+    """
+    idx = np.nonzero(np.broadcast_to(near[:, None, :], c6.shape))
+    if idx[0].size == 0:
+        return
+    col = idx[2]
     c, s_ = c6[idx], s6[idx]
-    c1, s1 = C1[idx], S1[idx]
-    nv = [v[idx[1]] for v in n]
-    ov = [v[idx[1]] for v in o]
+    c1, s1 = C1[idx[0], col], S1[idx[0], col]
+    hv = h[idx[0], col]
+    nv = [v[col] for v in n]
+    ov = [v[col] for v in o]
     # planar coordinates (along x1, vertical) of the wrist centre and of z4
-    Wx, Wy = w[0][idx[1]] * c1 + w[1][idx[1]] * s1, w[2][idx[1]]
+    Wx, Wy = w[0][col] * c1 + w[1][col] * s1, w[2][col]
     z4 = [-(s_ * nv[i] + c * ov[i]) for i in range(3)]
     ux, uy = z4[0] * c1 + z4[1] * s1, z4[2]
     Ox, Oy = Wx - d5 * ux, Wy - d5 * uy
     r = np.hypot(Ox, Oy)
-    # only poses that q6_ref leaves out of reach (beyond what ik's cosine tolerance absorbs)
+    # only poses that q6 leaves out of reach (beyond what ik's cosine tolerance absorbs)
     fix = (r > r_max * (1 + 1e-12)) | (r < r_min * (1 - 1e-12))
-    r_star = np.clip(r, r_min, r_max)
     if not fix.any():
         return
+    r_star = np.clip(r, r_min, r_max)
     rho = np.hypot(Wx, Wy)
     kappa = (rho * rho + d5 * d5 - r_star * r_star) / (2 * d5 * np.maximum(rho, 1e-300))
     kappa = np.clip(kappa, -1.0, 1.0)  # the cosine of the angle between u and W
     wx_, wy_ = Wx / np.maximum(rho, 1e-300), Wy / np.maximum(rho, 1e-300)
     perp = np.sqrt(1.0 - kappa * kappa)
-    # two candidates u = kappa W^ ± perp W^⊥; keep the one nearer the q6_ref choice
+    # two candidates u = kappa W^ ± perp W^⊥; keep the one nearer the current q6
     cand = []
     for sgn in (1.0, -1.0):
         vx = kappa * wx_ - sgn * perp * wy_
@@ -491,15 +530,27 @@ def _reachable_free_q6(c6, s6, sing, C1, S1, n, o, w, d5, r_min, r_max) -> None:
     new_s = -(z4n[0] * nv[0] + z4n[1] * nv[1] + z4n[2] * nv[2])
     new_c = -(z4n[0] * ov[0] + z4n[1] * ov[1] + z4n[2] * ov[2])
     norm = np.hypot(new_s, new_c)
+    new_c, new_s = new_c / norm, new_s / norm
+    turn = np.abs(np.arctan2(new_s * c - new_c * s_, new_c * c + new_s * s_))
+    fix &= hv * turn <= _FIX_S
     sel = tuple(i[fix] for i in idx)
-    c6[sel] = (new_c / norm)[fix]
-    s6[sel] = (new_s / norm)[fix]
+    c6[sel] = new_c[fix]
+    s6[sel] = new_s[fix]
+    t6[sel] = np.arctan2(new_s[fix], new_c[fix])
 
 
 def _ik_ur(
-    T: np.ndarray, m: RobotModel, q6_ref: np.ndarray, tol: float, mask: bool = True
+    T: np.ndarray,
+    m: RobotModel,
+    q6_ref: np.ndarray,
+    tol: float,
+    mask: bool = True,
+    q6_fixed_below: float = 0.0,
 ) -> tuple:
     """Analytic IK of flange poses ``T`` (n, 4, 4) for a UR-shaped table: q (n, 8, 6), valid.
+
+    ``q6_fixed_below`` > 0 (seeds of calibrated IK only): where |sin q5| is below it, q6 is
+    ``q6_ref`` and the rest of the chain follows from it (an approximate solution then).
 
     Inside a chunk every quantity carries its branch axes first, batch last: shoulder (2, k),
     wrist (2, 2, k), elbow (2, 2, 2, k), so each step is one array operation over all slots.
@@ -542,34 +593,45 @@ def _ik_ur(
         ok5 = np.broadcast_to(ok1, (2, k))
         t5p = np.arctan2(h, c5)
         s5p = h
-        sing = h < 1e-12
+        sing = h < _SING_H
         hinv = 1.0 / np.where(sing, 1.0, h)
         q6r = np.broadcast_to(q6_ref[lo:hi] if q6_ref.shape[0] > 1 else q6_ref, (k,))
-        c6u = np.where(sing, np.cos(q6r), zx * hinv)
-        s6u = np.where(sing, np.sin(q6r), -zy * hinv)
-        if sing.any():
-            _reachable_free_q6(
-                c6u,
-                s6u,
-                sing,
-                C1,
-                S1,
-                (nx, ny, nz),
-                (ox, oy, oz),
-                (wx, wy, wz - d1),
-                d5,
-                abs(abs(a2) - abs(a3)),
-                abs(a2) + abs(a3),
-            )
-        # wrist axis (second): 0 = "up" (s5 > 0), 1 = "down". Flipping s5 turns q6 by π, except
-        # at the singularity, where q6 is the free reference value for both.
+        c6u = zx * hinv
+        s6u = -zy * hinv
+        # wrist axis (second): 0 = "up" (s5 > 0), 1 = "down". Flipping s5 turns q6 by π.
         pw = pm[None, :, None]
         s5w = s5p[:, None] * pw  # (2, 2, k)
         t5 = t5p[:, None] * pw
-        flip = np.where(sing[:, None], 1.0, pw)
-        c6 = flip * c6u[:, None]
-        s6 = flip * s6u[:, None]
+        c6 = pw * c6u[:, None]
+        s6 = pw * s6u[:, None]
         t6 = np.arctan2(s6, c6)
+        # near the wrist singularity q6 is fixed by the pose only to ~1e-16 / |s5|: blend it
+        # continuously towards q6_ref where the two differ by less than the pose tolerance
+        near = h < _BLEND_H
+        if near.any():
+            c6, s6, t6 = _blend_q6(c6, s6, t6, h, q6r, near)
+            if (near & ok5).any():
+                _reachable_free_q6(
+                    c6,
+                    s6,
+                    t6,
+                    near,
+                    h,
+                    C1,
+                    S1,
+                    (nx, ny, nz),
+                    (ox, oy, oz),
+                    (wx, wy, wz - d1),
+                    d5,
+                    abs(abs(a2) - abs(a3)),
+                    abs(a2) + abs(a3),
+                )
+        if q6_fixed_below > 0.0:
+            fixed = np.broadcast_to((h < q6_fixed_below)[:, None, :], t6.shape)
+            if fixed.any():
+                t6 = np.where(fixed, np.broadcast_to(q6r, t6.shape), t6)
+                c6 = np.where(fixed, np.cos(t6), c6)
+                s6 = np.where(fixed, np.sin(t6), s6)
         c5w, C1w, S1w = c5[:, None], C1[:, None], S1[:, None]
         # x4 = c5 (c6 n - s6 o) - s5 a ; z4 = -(s6 n + c6 o); origin 4 = w - d5 z4
         x4x = c5w * (c6 * nx - s6 * ox) - s5w * ax
@@ -641,7 +703,9 @@ def _newton_refine(
     return q, ok
 
 
-def _compensated_seeds(T2: np.ndarray, m: RobotModel, q6r: np.ndarray, rounds: int = 4):
+def _compensated_seeds(
+    T2: np.ndarray, m: RobotModel, q6r: np.ndarray, rounds: int = 4, q6_fixed_below: float = 0.0
+):
     """Seeds for a non-UR-shaped table: the analytic IK of the nominal table on corrected targets.
 
     A calibrated arm is the nominal one times a small, slowly varying deviation
@@ -653,15 +717,64 @@ def _compensated_seeds(T2: np.ndarray, m: RobotModel, q6r: np.ndarray, rounds: i
     """
     nom = _nominal_of(m)
     n = T2.shape[0]
-    Q, _ = _ik_ur(T2, nom, q6r, 1e-3, mask=False)
+    Q, _ = _ik_ur(T2, nom, q6r, 1e-3, mask=False, q6_fixed_below=q6_fixed_below)
     q6_slots = np.repeat(np.broadcast_to(q6r, (n,)), 8) if q6r.shape[0] > 1 else q6r
     rows = np.arange(n * 8)
     for _ in range(rounds):
         D_inv = invert_transform(fk(Q, m)) @ fk(Q, nom)  # D(q)^-1 = fk_cal^-1 fk_nom
         T_corr = np.ascontiguousarray((T2[:, None] @ D_inv).reshape(-1, 4, 4))
-        Qs, _ = _ik_ur(T_corr, nom, q6_slots, 1e-3, mask=False)
+        Qs, _ = _ik_ur(T_corr, nom, q6_slots, 1e-3, mask=False, q6_fixed_below=q6_fixed_below)
         Q = Qs[rows, rows % 8].reshape(n, 8, 6)  # slot k's own branch of its own target
     return Q, np.ones((n, 8), dtype=bool)
+
+
+_NEAR_WRIST = 0.3  # |sin q5| of a seed below which q6_ref seeds are tried as well
+
+
+def _calibrated_ik(T2: np.ndarray, m: RobotModel, q6r: np.ndarray):
+    """IK slots of a non-UR-shaped table: compensated seeds, Newton, each slot on its own branch.
+
+    Near the wrist singularity the seeds' q4/q6 split is ill-determined (the calibration error
+    divided by |sin q5|), and Newton from it may land anywhere along the q4/q6 valley, or on the
+    other wrist branch. There (|sin q5| < ``_NEAR_WRIST``) each slot is also seeded from the
+    compensated nominal solution with q6 fixed to q6_ref (and to q6_ref + π), the rest of the
+    chain following from it. Every refined candidate goes to the slot :func:`branch` puts it on
+    (never to another); of several on one slot, the one whose q6 is nearest q6_ref.
+    """
+    n = T2.shape[0]
+    nom = _nominal_of(m)
+    Q0, V0 = _compensated_seeds(T2, m, q6r)
+    QA, VA = _newton_refine(Q0, V0, T2, m)
+    slots = np.arange(8)
+    q6 = np.broadcast_to(q6r, (n,))
+    near = (np.abs(np.sin(Q0[..., 4] + nom.theta_offset[4])) < _NEAR_WRIST).any(-1)
+    rows = np.nonzero(near)[0]
+    Qc = np.full((n, 24, 6), np.nan)
+    Vc = np.zeros((n, 24), dtype=bool)
+    Qc[:, :8], Vc[:, :8] = QA, VA
+    if rows.size:
+        seeds = [
+            _compensated_seeds(T2[rows], m, q6[rows] + shift, q6_fixed_below=_NEAR_WRIST)[0]
+            for shift in (0.0, np.pi)
+        ]
+        Qr, Vr = _newton_refine(
+            np.concatenate(seeds, axis=1), np.ones((rows.size, 16), bool), T2[rows], m
+        )
+        Qc[rows, 8:], Vc[rows, 8:] = Qr, Vr
+    label = branch(np.where(Vc[..., None], Qc, 0.0), m)  # (n, 24)
+    # score of candidate c for slot j (on its own branch only): the q6 nearest q6_ref, so that
+    # of two solutions on one branch (near a singularity or where the elbow label turns over,
+    # the calibrated table may have both) the robot's own is kept; the slot's own seed on ties
+    d6 = np.abs(wrap_angle(Qc[..., 5] - q6[:, None]))
+    own = (np.arange(24) % 8)[None, :] == slots[:, None]  # (8, 24)
+    base = d6[:, None, :] + np.where(own, 0.0, 1e-9)
+    ok = Vc[:, None, :] & (label[:, None, :] == slots[None, :, None])  # (n, 8, 24)
+    score = np.where(ok, base, np.inf)
+    pick = np.argmin(score, axis=-1)  # (n, 8)
+    V = ok.any(-1)
+    Q = np.take_along_axis(Qc, pick[..., None], 1)
+    Q[~V] = np.nan
+    return Q, V
 
 
 def _nominal_of(m: RobotModel) -> RobotModel:
@@ -692,6 +805,25 @@ def _nominal_of(m: RobotModel) -> RobotModel:
     )
 
 
+#: Largest ``tol`` :func:`ik` accepts: a rounding slack on cosines, not a reach extension.
+_IK_TOL_MAX = 1e-6
+
+
+def _ik_tol(tol) -> float:
+    """``tol`` of :func:`ik` as a float in [0, _IK_TOL_MAX]; ValueError/TypeError otherwise."""
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(
+        tol, (int, float, np.integer, np.floating)
+    ):
+        raise TypeError(f"tol: expected a real number, got {type(tol).__name__}")
+    v = float(tol)
+    if not 0.0 <= v <= _IK_TOL_MAX:
+        raise ValueError(
+            f"tol: expected a finite value in [0, {_IK_TOL_MAX:g}] (a rounding slack on "
+            f"cosines; larger values report unreachable poses as reachable), got {v!r}"
+        )
+    return v
+
+
 def ik(T, model: RobotModel | str = UR5E, *, tcp=None, q6_ref=0.0, tol: float = 1e-10) -> IKResult:
     r"""All analytic inverse-kinematics solutions (up to 8) of flange or TCP poses.
 
@@ -709,7 +841,7 @@ def ik(T, model: RobotModel | str = UR5E, *, tcp=None, q6_ref=0.0, tol: float = 
         with the right q6: pass the robot's current q6.
     tol : float, optional
         How far outside [-1, 1] a cosine may fall by rounding and still count as reachable
-        (boundary poses).
+        (boundary poses); in [0, ``_IK_TOL_MAX`` = 1e-6], else ValueError (NaN included).
 
     Returns
     -------
@@ -734,6 +866,7 @@ def ik(T, model: RobotModel | str = UR5E, *, tcp=None, q6_ref=0.0, tol: float = 
     True
     """
     m = _model(model)
+    tol = _ik_tol(tol)  # before the fast path, so both paths refuse the same tol
     if m.ur_structure:  # one pose: plain floats (labkit._kinematics_single)
         one = _single.ik(T, m, tcp, q6_ref, tol)
         if one is not None:
@@ -751,8 +884,7 @@ def ik(T, model: RobotModel | str = UR5E, *, tcp=None, q6_ref=0.0, tol: float = 
     if m.ur_structure:
         Q, V = _ik_ur(T2, m, q6r, tol)
     else:
-        Q0, V0 = _compensated_seeds(T2, m, q6r)
-        Q, V = _newton_refine(Q0, V0, T2, m)
+        Q, V = _calibrated_ik(T2, m, q6r)
         # two slots whose seeds fell into one basin hold the same solution: keep the first
         d = np.abs(wrap_angle(Q[:, :, None, :] - Q[:, None, :, :])).max(-1)  # (n, 8, 8)
         same = (d < 1e-7) & V[:, :, None] & V[:, None, :] & np.tri(8, k=-1, dtype=bool)

@@ -35,7 +35,7 @@ from ._checks import (
     check_vectors,
     freeze,
 )
-from .kinematics import branch, fk, ik, tcp_transform
+from .kinematics import branch, fk, ik, ik_nearest, tcp_transform
 from .robots import UR5E, RobotModel, get_model
 from .singularity import gauges, singular_tolerances
 from .transforms import rotvec_from_matrix, slerp, transform_from_rp
@@ -422,6 +422,11 @@ def report_arc_distance(p, a, b, h, *, n: int = 50, return_point: bool = False):
 # --------------------------------------------------------------------------------------------
 
 
+#: |sin q5| of the predicted sample below which ik_along_path solves it again from the prediction
+_PATH_NEAR_NOM = 1e-4  # nominal tables: where q6_ref can matter (kinematics._blend_q6)
+_PATH_NEAR_CAL = 0.3  # calibrated tables: also where the branch seeds can miss (Newton)
+
+
 def _nearest_representatives(Q, q_ref, m: RobotModel):
     """Shift each joint of Q by 2πk to lie nearest q_ref inside the limits; NaN if none is."""
     two = 2.0 * np.pi
@@ -437,9 +442,13 @@ def ik_along_path(T, q_start, model: RobotModel | str = UR5E, *, tcp=None) -> np
 
     One batched :func:`labkit.kinematics.ik` call solves every pose; the walk along the path then
     picks, sample by sample, the valid slot (with ±2π shifts inside the joint limits) nearest the
-    previous sample's joints -- what :func:`labkit.kinematics.ik_nearest` returns for that
-    reference, without solving again. The branch therefore continues smoothly; a path that passes
-    a singularity may change branch there, which shows as a joint step (check it).
+    joints predicted from the previous two samples (linear extrapolation; the previous sample
+    after a step of more than 0.5 rad). Samples whose prediction is near the wrist singularity
+    (|sin q5| < 1e-4, or < 0.3 on a calibrated table) are solved again by
+    :func:`labkit.kinematics.ik_nearest` from the prediction (q6_ref from it, and Newton from it
+    on a calibrated table), so a smooth joint path through q5 = 0 is followed, the q4/q6 split
+    included. A path that passes another singularity may change branch there, which shows as a
+    joint step (check it).
 
     Parameters
     ----------
@@ -475,16 +484,31 @@ def ik_along_path(T, q_start, model: RobotModel | str = UR5E, *, tcp=None) -> np
     res = ik(Ta, m, tcp=tcp, q6_ref=q6r)
     Q = res.q.reshape((-1, n, 8, 6))
     V = res.valid.reshape((-1, n, 8))
+    Tk_all = Ta.reshape((-1, n, 4, 4))
+    near_h = _PATH_NEAR_NOM if m.ur_structure else _PATH_NEAR_CAL
     out = np.empty((Q.shape[0], n, 6))
+    q_prev2 = q_prev.copy()
     for k in range(n):
-        c = _nearest_representatives(Q[:, k], q_prev[:, None, :], m)
-        ok = V[:, k] & ~np.isnan(c).any(-1)
-        dist = np.where(ok, np.sum((c - q_prev[:, None, :]) ** 2, -1), np.inf)
+        # the sample predicted from the last two (a smooth path continues); q_prev after a jump
+        step = q_prev - q_prev2
+        lin = np.isfinite(step).all(-1) & (np.abs(step).max(-1) < 0.5)
+        pred = np.where(lin[:, None], q_prev + step, q_prev)
+        Qk, Vk = Q[:, k], V[:, k]
+        # near the wrist singularity the answer depends on q6_ref (q6 is free at it) and, on a
+        # calibrated table, on the Newton seed: solve those samples again from the prediction
+        redo = ~Vk.any(-1) | (np.abs(np.sin(pred[:, 4] + m.theta_offset[4])) < near_h)
+        redo &= np.isfinite(pred).all(-1)
+        c = _nearest_representatives(Qk, pred[:, None, :], m)
+        ok = Vk & ~np.isnan(c).any(-1)
+        dist = np.where(ok, np.sum((c - pred[:, None, :]) ** 2, -1), np.inf)
         best = np.argmin(dist, -1)
         q_k = np.take_along_axis(c, best[:, None, None], 1)[:, 0]
         q_k[~np.isfinite(np.min(dist, -1))] = np.nan
+        if redo.any():  # ik_nearest: q6_ref from the prediction, and Newton from it if calibrated
+            r = np.nonzero(redo)[0]
+            q_k[r] = ik_nearest(Tk_all[r, k], pred[r], m, tcp=tcp, on_fail="nan")
         out[:, k] = q_k
-        q_prev = q_k
+        q_prev2, q_prev = q_prev, q_k
     return out.reshape(batch + (n, 6))
 
 

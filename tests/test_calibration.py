@@ -693,3 +693,41 @@ def test_tcp_pose_docstring_line_is_what_urscript_writes():
     assert cal.tcp_pose([0, 0, 0.1], rot_z(np.pi)).urscript() == (
         "set_tcp(p[0.0, 0.0, 0.1, 0.0, 0.0, 3.141593])"
     )
+
+
+def _four_point_poses():
+    from labkit.transforms import matrix_from_rotvec
+
+    R = matrix_from_rotvec([[np.pi, 0, 0], [2.5, 0.6, 0], [2.5, -0.6, 0], [2.6, 0, 0.8]])
+    t, p = np.array([0.0, 0.0, 0.15]), np.array([0.4, 0.1, 0.05])
+    T = np.tile(np.eye(4), (4, 1, 1))
+    T[:, :3, :3], T[:, :3, 3] = R, p - R @ t
+    return T
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.one_of(
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.floats(0.0, 180.0),
+        st.sampled_from([0.0, 180.0, -1e-300, np.nextafter(180.0, 200.0)]),
+    )
+)
+def test_tcp_position_refuses_a_min_rotation_outside_0_to_180_deg(angle):
+    """NaN compared false with every pair's angle, so it silently switched the repeat check off."""
+    T = _four_point_poses()
+    if 0.0 <= angle <= 180.0:
+        try:
+            res = cal.tcp_position(T, min_rotation_deg=angle)
+        except ValueError as exc:  # the pair closer than the limit is named
+            assert "differ by only" in str(exc) and angle > 30
+        else:
+            assert res.min_rotation_deg >= angle
+    else:
+        with pytest.raises(ValueError, match=r"min_rotation_deg: expected an angle in \[0, 180\]"):
+            cal.tcp_position(T, min_rotation_deg=angle)
+
+
+def test_tcp_position_refuses_an_array_min_rotation():
+    with pytest.raises(ValueError, match="min_rotation_deg: expected a scalar angle"):
+        cal.tcp_position(_four_point_poses(), min_rotation_deg=[1.0, 2.0])

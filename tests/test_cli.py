@@ -127,8 +127,10 @@ def test_bad_input_one_line_error_and_exit_1(tmp_path, args, pattern):
         + "\n"
     )
     (tmp_path / "three.csv").write_text("\n".join(rows[:4]) + "\n")
-    for name in ("bad", "three"):
-        (tmp_path / f"{name}.json").write_text((DATA / "tcp_good.json").read_text())
+    for name in ("bad", "three"):  # hand-edited CSVs: their sidecar carries no csv_sha256
+        meta = json.loads((DATA / "tcp_good.json").read_text())
+        meta.pop("csv_sha256")
+        (tmp_path / f"{name}.json").write_text(json.dumps(meta))
     code, out, err = run(*(a.format(tmp=tmp_path) for a in args))
     assert code == 1 and out == ""
     assert err.count("\n") == 1 and err.startswith("labkit: error: ")
@@ -172,3 +174,22 @@ def test_the_output_shown_in_chapter_4_is_what_the_command_prints(monkeypatch):
     code, out, err = run(*m.group(1).split())
     assert code == 0 and err == ""
     assert out.rstrip("\n") == m.group(2)
+
+
+@pytest.mark.parametrize("csv", sorted(p.name for p in DATA.glob("*.csv")))
+def test_the_command_a_wrong_procedure_error_suggests_exists(csv):
+    """Every data file run as the wrong procedure names a command that runs (accuracy files
+    used to be sent to ``calibrate accuracy``, which does not exist)."""
+    path = DATA / csv
+    procedure = lkio.read_sidecar(path)["procedure"]
+    wrong = "plane" if procedure == "tcp" else "tcp"
+    code, out, err = run("calibrate", wrong, str(path))
+    assert code == 1
+    hint = re.search(r"run `python -m labkit ([^`]+)`", err)
+    assert hint, err
+    argv = hint.group(1).split()
+    assert argv[-1] == str(path)
+    expected = ["accuracy"] if procedure == "accuracy" else ["calibrate", procedure]
+    assert argv[:-1] == expected
+    code, out, err = run(*argv)
+    assert code == 0, err

@@ -27,7 +27,7 @@ from labkit.factory_calibration import (
     model_from_joint_transforms,
 )
 from labkit.io import RecordingError, read_factory_calibration, real_data_path
-from labkit.kinematics import fk, ik, ik_nearest, jacobian, wrap_angle
+from labkit.kinematics import branch, fk, ik, ik_nearest, jacobian, wrap_angle
 from labkit.robots import UR3E, UR5E, UR10, UR10E
 from labkit.transforms import matrix_from_rotvec, rot_x, rot_y, rot_z, rotation_angle
 
@@ -299,7 +299,7 @@ def test_atan_bug_reproduced_and_rejected(tmp_path):
     bad, good = tmp_path / "bad.yaml", tmp_path / "good.yaml"
     bad.write_text(_yaml_text(_ur_calibration_chain(m, use_atan2=False)))
     good.write_text(_yaml_text(_ur_calibration_chain(m)))
-    with pytest.raises(ValueError, match=r"zero-pose flange within 10 mm"):
+    with pytest.raises(ValueError, match=r"flange within 10 mm .* zero pose \d+\.\d mm"):
         load_calibration(bad, UR10E)
     assert float(flange_offset(load_calibration(good, UR10E))[0]) < 3e-3
 
@@ -398,14 +398,25 @@ def test_ik_on_calibrated_model_keeps_all_branches():
     q, T = _generic_poses(m)
     assert len(q) > 20
     res = ik(T, m)
-    assert res.valid.all()
-    Tq = fk(res.q, m)
-    assert np.abs(Tq[..., :3, 3] - T[:, None, :3, 3]).max() < 1e-10
-    assert rotation_angle(Tq[..., :3, :3], T[:, None, :3, :3]).max() < 1e-10
+    # every slot holds its own branch (labkit.branch); where a solution has its wrist-1 origin
+    # within millimetres of the vertical through the shoulder (A = a2 c2 + a3 c23 ~ 0, where the
+    # elbow label turns over) two calibrated solutions may share one label: 7 of 8 slots there
+    nom = m.nominal
+    A = nom.a[1] * np.cos(res.q[..., 1]) + nom.a[2] * np.cos(res.q[..., 1] + res.q[..., 2])
+    labels = np.where(res.valid, branch(np.where(res.valid[..., None], res.q, 0.0), m), -1)
+    assert (labels[res.valid] == np.nonzero(res.valid)[1]).all()
+    assert (res.valid.all(-1) | ((np.abs(A) < 5e-3).any(-1) & (res.n_solutions == 7))).all()
+    assert res.valid.all(-1).mean() > 0.9
+    Tq = fk(res.q[res.valid], m)
+    Tt = np.broadcast_to(T[:, None], res.q.shape[:2] + (4, 4))[res.valid]
+    assert np.abs(Tq[..., :3, 3] - Tt[..., :3, 3]).max() < 1e-10
+    assert rotation_angle(Tq[..., :3, :3], Tt[..., :3, :3]).max() < 1e-10
     # the commanded configuration is among the 8, and the 8 are distinct
-    assert (np.abs(wrap_angle(res.q - q[:, None])).max(-1).min(-1) < 1e-9).all()
+    d = np.where(res.valid, np.abs(wrap_angle(res.q - q[:, None])).max(-1), np.inf)
+    assert (d.min(-1) < 1e-9).all()
     diff = np.abs(wrap_angle(res.q[:, :, None] - res.q[:, None, :])).max(-1) + 9 * np.eye(8)
-    assert diff.min() > 1e-3
+    both = res.valid[:, :, None] & res.valid[:, None, :]
+    assert diff[both].min() > 1e-3
 
 
 # ------------------------------------------------------------------------------------------

@@ -13,6 +13,7 @@ import pytest
 
 from labkit import datasets
 from labkit import io as lkio
+from labkit.kinematics import fk
 from labkit.transforms import (
     invert_transform,
     matrix_from_quat_xyzw,
@@ -80,8 +81,8 @@ def test_pendant_degrees_columns_and_joints(tmp_path):
 
 
 def test_pendant_round_trip_through_writer(tmp_path, rng):
-    poses = np.c_[rng.uniform(-0.6, 0.6, (5, 3)), matrix_to_rv(rng)]
     q = rng.uniform(-3, 3, (5, 6))
+    poses = pose6_from_transform(fk(q))  # the loader checks the joints against the poses
     w = rng.normal(size=(5, 6))
     path = lkio.write_pendant_csv(
         tmp_path / "rt.csv",

@@ -124,6 +124,10 @@ def test_plane_recording_without_orientation_row(tmp_path):
     assert len(kept) == len(src) - 1
     (tmp_path / "p.csv").write_text("\n".join(kept) + "\n", encoding="utf-8")
     shutil.copy(DATA / "plane_poor.json", tmp_path / "p.json")
+    with pytest.raises(lkio.RecordingError, match="csv_sha256"):  # the CSV was edited
+        lkio.load_recording(tmp_path / "p.csv")
+    meta = {k: v for k, v in lkio.read_sidecar(tmp_path / "p.csv").items() if k != "csv_sha256"}
+    lkio.write_sidecar(tmp_path / "p.csv", meta)  # as a hand-edited pair: no hash to check
     assert lkio.load_recording(tmp_path / "p.csv").orientation_pose() is None
 
 

@@ -9,7 +9,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import labkit as lk
@@ -381,6 +381,7 @@ def test_bad_input_raises_naming_the_argument(call, match):
 
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.floats(-2 * np.pi, 2 * np.pi), min_size=6, max_size=6))
+@example([1, 0, 0, 5.84375, -1e-9, 0])  # stretched and |sin q5| = 1e-9: once no solution
 def test_ik_round_trip_property(q):
     q = np.array(q)
     # q6_ref matters only at the wrist singularity, where q6 is free; when that pose is also on

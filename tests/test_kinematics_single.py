@@ -262,6 +262,12 @@ BAD_CALLS = [
     ("ik", lambda: lk.ik(np.eye(4), q6_ref=np.nan)),
     ("ik", lambda: lk.ik(np.eye(4), q6_ref=np.zeros(2))),
     ("ik", lambda: lk.ik(np.eye(4), tcp=np.eye(3))),
+    ("ik", lambda: lk.ik(np.eye(4), tol=np.nan)),
+    ("ik", lambda: lk.ik(np.eye(4), tol=-1e-10)),
+    ("ik", lambda: lk.ik(np.eye(4), tol=0.5)),
+    ("ik", lambda: lk.ik(np.eye(4), tol=np.inf)),
+    ("ik", lambda: lk.ik(np.eye(4), tol="1e-10")),
+    ("ik", lambda: lk.ik(np.eye(4), tol=True)),
     ("ik_nearest", lambda: lk.ik_nearest(np.eye(4), np.zeros(5))),
     ("ik_nearest", lambda: lk.ik_nearest(np.eye(4), [0, 0, 0, 0, 0, np.nan])),
     ("ik_nearest", lambda: lk.ik_nearest(np.eye(4), "q")),
@@ -292,3 +298,31 @@ def test_out_of_reach_pose_masks_like_the_batched_path(batched_only):
     )
     assert_ik_same(lk.ik(T), batched_only(lk.ik, T))
     assert lk.ik(T).n_solutions == 0
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    tol=st.one_of(
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.floats(0.0, 1e-6),
+        st.sampled_from([0, 1, -0.0, 1e-6, np.float32(1e-8), np.nextafter(1e-6, 1.0)]),
+    )
+)
+def test_ik_tol_is_refused_outside_its_range_by_both_paths(tol):
+    """NaN, negative or above 1e-6 (a cosine slack that would call unreachable poses reachable)
+    is refused with the same message on the one-pose and the batched path; in range, both agree."""
+    T = lk.fk(np.array([0.3, -1.2, 1.1, -0.9, 1.4, 0.2]))
+    with pytest.MonkeyPatch.context() as mp:
+        results = []
+        for short_cut in (True, False):
+            if not short_cut:
+                mp.setattr(kinematics, "_single", NO_SHORT_CUT)
+            try:
+                results.append(lk.ik(T, tol=tol))
+            except ValueError as exc:
+                results.append(str(exc))
+    ok = bool(0.0 <= float(tol) <= 1e-6)
+    if ok:
+        assert_ik_same(*results)
+    else:
+        assert results[0] == results[1] and results[0].startswith("tol: expected a finite value")

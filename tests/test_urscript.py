@@ -537,7 +537,9 @@ def test_dry_run_accepts_text_and_labels_samples():
     hold = run.trajectory.q[st_ == 1]
     assert np.allclose(hold, Q_WORK + 0.1)
     assert np.all(np.diff(run.trajectory.t) > 0)
-    assert np.all(np.diff(run.trajectory.t) <= 0.01 + 1e-12)
+    # spaced by dt, except within the sleep: a hold keeps its first and last step and its end
+    gaps, inside = np.diff(run.trajectory.t), (st_[1:] == 1) & (st_[:-1] == 1)
+    assert np.all(gaps[~inside] <= 0.01 + 1e-12) and np.isclose(gaps[inside].sum(), 0.3 - 0.01)
 
 
 # --------------------------------------------------------------------------------------------

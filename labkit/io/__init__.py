@@ -78,8 +78,29 @@ controller's ``delta_theta, delta_a, delta_d, delta_alpha``).
       "tcp_in_use": [0, 0, 0, 0, 0, 0],         pendant TCP while recording, pose6 [m, rad]
                                                 (default zero: the poses are flange poses)
       "payload_in_use": {"mass_kg": 0, "cog_m": [0, 0, 0]},
-      "gravity_m_s2": 9.82
+                                                controller payload while recording [kg, m,
+                                                flange frame] (see below)
+      "gravity_m_s2": 9.82                      [m/s²], 9.7-9.9
     }
+
+**Plausibility gates.** Every number is checked against what a UR arm can report, and a value
+outside is a :class:`RecordingError` naming the file, the row or key, the value, the bound and
+the likely cause: ``robot`` must be a :data:`labkit.robots.MODEL_NAMES` model (it picks the
+kinematics, the reach and the payload rating :func:`labkit.calibration.payload` warns against);
+``tcp_in_use`` within 1 m of the flange ("looks like mm" beyond 10 m) with a rotation vector of at
+most 2π; ``gravity_m_s2`` 9.7-9.9; ``payload_in_use`` a mass of 0-3 times the robot's rating and
+a CoG within 1 m. In the CSV, no position cell may be beyond 3 m (any UR), every flange within
+the named robot's reach of its shoulder plus 5 cm, the joints of every row must give its pose
+through the robot's nominal forward kinematics (with ``tcp_in_use``) to 25 mm and 2°, and every
+column the sidecar's ``units`` lists must be in the CSV in the unit its name says.
+
+**payload_in_use.** The controller's force readout (RTDE ``actual_TCP_force``, URScript
+``get_tcp_force()``: ``frames.wrench`` ``"base"``, pendant or RTDE) is reported with the active
+payload's gravity taken off. :meth:`Recording.wrenches` adds it back, force
+:math:`m (0, 0, -g)` and torque :math:`(R c) \times m (0, 0, -g)` about the flange, so a payload
+fit sees the whole load whatever payload was set. A raw F/T sensor's reading (``frames.wrench``
+``"flange"``) does not depend on the controller's payload setting: ``payload_in_use`` is then
+recorded for the record only and not applied. Recordings without wrenches ignore it.
 
 **Factory-calibration files** (:func:`read_factory_calibration`, the numbers as written;
 :func:`labkit.factory_calibration.load_calibration` makes a model of them): the controller's
@@ -93,7 +114,11 @@ row (data row, 1-based, and its line) and the column: missing or unexpected colu
 NaN, text, degrees where radians are expected, millimetres where metres are expected (and the
 reverse), timestamps that go backwards. They return pandas DataFrames in SI units and never modify
 their input. Writers write to a temporary file beside the target and move it into place
-(``os.replace``), so a reader never sees half a file.
+(``os.replace``), so a reader never sees half a file. A recording's pair is written the same way,
+sidecar first and CSV last, with the CSV's SHA-256 in the sidecar (key ``csv_sha256``); a failed
+write puts the old sidecar back, and :func:`load_recording` and :func:`load_accuracy` refuse a
+sidecar whose hash is not its CSV's (what a crash between the two moves leaves), naming both
+files. A sidecar typed by hand may leave ``csv_sha256`` out; it is then not checked.
 
 **Written precision.** The writers round every number to a fixed number of decimals, kept in
 :data:`PENDANT_DECIMALS`, :data:`RTDE_DECIMALS`, :data:`ACCURACY_DECIMALS` and

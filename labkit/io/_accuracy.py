@@ -12,7 +12,7 @@ import pandas as pd
 from . import _table
 from ._pendant import PENDANT_JOINT_COLUMNS, PENDANT_POSITION_COLUMNS, PENDANT_ROTVEC_RAD_COLUMNS
 from ._recording import Recording
-from ._sidecar import read_sidecar, sidecar_path, write_table
+from ._sidecar import check_csv_hash, read_sidecar, sidecar_path, write_table
 from ._table import JOINT_COLUMNS, POSE_COLUMNS, RecordingError
 
 ACCURACY_KINDS = ("fiducial", "grid", "repeat")
@@ -31,7 +31,7 @@ ACCURACY_CMD_SI = ("cmd_x_m", "cmd_y_m", "cmd_z_m", "cmd_rx_rad", "cmd_ry_rad", 
 ACCURACY_MEAS_SI = ("meas_x_m", "meas_y_m", "meas_z_m")
 
 
-def load_accuracy_csv(path, *, extra: str = "error") -> pd.DataFrame:
+def load_accuracy_csv(path, *, extra: str = "error", _data: bytes | None = None) -> pd.DataFrame:
     """Load an accuracy session's CSV (pendant units) into SI units, checked.
 
     Parameters
@@ -55,7 +55,7 @@ def load_accuracy_csv(path, *, extra: str = "error") -> pd.DataFrame:
         non-numeric cells (other than the robot cells of fiducial rows), degrees in a radian
         column, metres in a millimetre column.
     """
-    df = _table.read(path)
+    df = _table.read(path, _data)  # _data: the bytes load_accuracy checked against the sidecar
     robot = (
         ACCURACY_CMD_COLUMNS[3:]
         + PENDANT_POSITION_COLUMNS
@@ -282,7 +282,9 @@ def load_accuracy(path, *, extra: str = "error") -> AccuracyRecording:
     Raises
     ------
     RecordingError
-        Schema problems (see :func:`load_accuracy_csv`); a sidecar of another procedure.
+        Schema problems (see :func:`load_accuracy_csv`); a sidecar of another procedure; a
+        sidecar whose ``csv_sha256`` does not match the CSV (naming both files: half of an
+        interrupted write). A sidecar without ``csv_sha256`` (typed by hand) is not checked.
 
     Examples
     --------
@@ -301,8 +303,10 @@ def load_accuracy(path, *, extra: str = "error") -> AccuracyRecording:
             f"expected procedure 'accuracy', got {meta['procedure']!r}",
             key="procedure",
         )
+    data = path.read_bytes()
+    check_csv_hash(path, meta, data)
     return AccuracyRecording(
-        path=path, meta=meta, poses=load_accuracy_csv(path, extra=extra), stream=None
+        path=path, meta=meta, poses=load_accuracy_csv(path, extra=extra, _data=data), stream=None
     )
 
 

@@ -50,10 +50,28 @@ class FactoryCalibrationFile:
     hash: str = ""
 
 
+#: Most characters of a file's value an error message quotes (:func:`_brief`).
+MAX_QUOTED_CHARS = 200
+#: Most YAML aliases (``*name``) a factory-calibration file may use: ur_calibration writes none,
+#: and a few nested ones already expand to gigabytes ("billion laughs").
+MAX_YAML_ALIASES = 8
+
+
+def _brief(value) -> str:
+    """``repr`` of a value read from a file, at most :data:`MAX_QUOTED_CHARS` characters, built
+    without expanding it whole (a YAML alias bomb shares one list a billion times)."""
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxdict, r.maxlist, r.maxtuple, r.maxstring, r.maxother = 3, 8, 8, 8, 60, 60
+    text = r.repr(value)
+    return text if len(text) <= MAX_QUOTED_CHARS else text[: MAX_QUOTED_CHARS - 3] + "..."
+
+
 def _finite_numbers(path, vals, what: str, raw) -> np.ndarray:
     arr = np.array(vals, dtype=np.float64)
     if not np.isfinite(arr).all():
-        raise RecordingError(path, f"{what}: expected finite numbers, got {raw!r}")
+        raise RecordingError(path, f"{what}: expected finite numbers, got {_brief(raw)}")
     arr.setflags(write=False)
     return arr
 
@@ -76,11 +94,11 @@ def _read_calibration_conf(path: Path, text: str) -> FactoryCalibrationFile:
         for k in keys:
             raw = cp[sec][k].strip()
             if not (raw.startswith("[") and raw.endswith("]")):
-                raise RecordingError(path, f"{k}: expected a list [v1, ..., v6], got {raw!r}")
+                raise RecordingError(path, f"{k}: expected a list [v1, ..., v6], got {_brief(raw)}")
             try:
                 vals = [float(v) for v in raw[1:-1].split(",") if v.strip()]
             except ValueError:
-                raise RecordingError(path, f"{k}: expected numbers, got {raw!r}") from None
+                raise RecordingError(path, f"{k}: expected numbers, got {_brief(raw)}") from None
             if len(vals) != 6:
                 raise RecordingError(path, f"{k}: expected 6 values, got {len(vals)}")
             deltas[k] = _finite_numbers(path, vals, k, raw)
@@ -98,10 +116,28 @@ def _read_calibration_conf(path: Path, text: str) -> FactoryCalibrationFile:
 def _read_ur_calibration_yaml(path: Path, text: str) -> FactoryCalibrationFile:
     import yaml  # PyYAML; safe_load builds plain mappings and lists, never objects
 
+    class Loader(yaml.SafeLoader):
+        aliases = 0
+
+        def compose_node(self, parent, index):
+            if self.check_event(yaml.AliasEvent):
+                Loader.aliases += 1
+                if Loader.aliases > MAX_YAML_ALIASES:
+                    mark = self.peek_event().start_mark
+                    raise RecordingError(
+                        path,
+                        f"line {mark.line + 1}: expected at most {MAX_YAML_ALIASES} YAML aliases "
+                        "(*name; ur_calibration writes none), got more: refused, as aliases "
+                        "nested a few deep expand to gigabytes",
+                    )
+            return super().compose_node(parent, index)
+
     try:
-        doc = yaml.safe_load(text)
+        doc = yaml.load(text, Loader=Loader)  # a SafeLoader that counts aliases
     except yaml.YAMLError as exc:
-        raise RecordingError(path, f"expected YAML, got a parse error: {exc}") from None
+        raise RecordingError(
+            path, f"expected YAML, got a parse error: {_brief(str(exc))}"
+        ) from None
     kin = doc.get("kinematics") if isinstance(doc, dict) else None
     if not isinstance(kin, dict):
         raise RecordingError(
@@ -116,14 +152,15 @@ def _read_ur_calibration_yaml(path: Path, text: str) -> FactoryCalibrationFile:
             raise RecordingError(
                 path,
                 f"kinematics.{link}: expected a mapping with x, y, z, roll, pitch, yaw, got "
-                f"{entry!r}",
+                f"{_brief(entry)}",
             )
         try:
             row = [float(entry[k]) for k in _XYZ_RPY]
         except (KeyError, TypeError, ValueError):
             raise RecordingError(
                 path,
-                f"kinematics.{link}: expected numbers x, y, z, roll, pitch, yaw, got {entry!r}",
+                f"kinematics.{link}: expected numbers x, y, z, roll, pitch, yaw, got "
+                f"{_brief(entry)}",
             ) from None
         rows.append(_finite_numbers(path, row, f"kinematics.{link}", entry))
     return FactoryCalibrationFile(
@@ -131,7 +168,7 @@ def _read_ur_calibration_yaml(path: Path, text: str) -> FactoryCalibrationFile:
         "yaml",
         types.MappingProxyType({}),
         xyz_rpy=_finite_numbers(path, rows, "kinematics", kin),
-        hash=str(kin.get("hash", "")),
+        hash=(h if isinstance(h := kin.get("hash", ""), str) else _brief(h))[:MAX_QUOTED_CHARS],
     )
 
 

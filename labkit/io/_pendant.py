@@ -24,7 +24,7 @@ PENDANT_EXPORT_JOINTS = ("Base", "Shoulder", "Elbow", "Wrist 1", "Wrist 2", "Wri
 PENDANT_EXPORT_POSE = ("X", "Y", "Z", "RX", "RY", "RZ")
 
 
-def load_pendant_csv(path, *, extra: str = "error") -> pd.DataFrame:
+def load_pendant_csv(path, *, extra: str = "error", _data: bytes | None = None) -> pd.DataFrame:
     """Load a pendant recording (mm, rotation vector, degrees) into SI units.
 
     Parameters
@@ -52,7 +52,7 @@ def load_pendant_csv(path, *, extra: str = "error") -> pd.DataFrame:
     >>> load_pendant_csv(p)[["x_m", "ry_rad"]].to_numpy()
     array([[-0.4918,  3.1416]])
     """
-    df = _table.read(path)
+    df = _table.read(path, _data)  # _data: the bytes load_recording checked against the sidecar
     cols = list(df.columns)
     rot = (
         PENDANT_ROTVEC_DEG_COLUMNS

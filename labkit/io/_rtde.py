@@ -19,7 +19,9 @@ RTDE_POSE_COLUMNS = tuple(f"actual_TCP_pose_{i}" for i in range(6))
 RTDE_FORCE_COLUMNS = tuple(f"actual_TCP_force_{i}" for i in range(6))
 
 
-def load_rtde_csv(path, *, extra: str = "error", require_force: bool = False) -> pd.DataFrame:
+def load_rtde_csv(
+    path, *, extra: str = "error", require_force: bool = False, _data: bytes | None = None
+) -> pd.DataFrame:
     """Load an RTDE recorder CSV (``record.py``; space- or comma-separated), checked.
 
     Parameters
@@ -41,7 +43,7 @@ def load_rtde_csv(path, *, extra: str = "error", require_force: bool = False) ->
     RecordingError
         Naming file, row and column.
     """
-    df = _table.read(path)
+    df = _table.read(path, _data)  # _data: the bytes load_recording checked against the sidecar
     required = (RTDE_TIME_COLUMN,) + RTDE_Q_COLUMNS + RTDE_POSE_COLUMNS
     required += RTDE_FORCE_COLUMNS if require_force else ()
     _table.check_columns(path, df, required, [RTDE_FORCE_COLUMNS], extra)

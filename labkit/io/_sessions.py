@@ -222,7 +222,10 @@ def load_recording(path, *, extra: str = "error") -> Recording:
     RecordingError
         Schema problems (file, row, column named); a payload recording without wrench columns; a
         plane recording without exactly one ``origin``, ``x_axis`` and ``y_axis``; an accuracy
-        session that :func:`load_accuracy` refuses.
+        session that :func:`load_accuracy` refuses; a sidecar whose ``csv_sha256`` is not the
+        CSV's (naming both files: a new sidecar beside an old CSV, left by an interrupted write).
+        The labkit writers always write ``csv_sha256``; a sidecar typed by hand may leave it out,
+        and is then loaded without that check.
 
     Examples
     --------

@@ -6,6 +6,7 @@ they find is a :class:`RecordingError` naming the file, the row and the column.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -61,15 +62,34 @@ class RecordingError(ValueError):
         )
 
 
-def read(path) -> pd.DataFrame:
-    """All cells as text, with the header checked for empty and duplicate names."""
+def read(path, data: bytes | None = None) -> pd.DataFrame:
+    """All cells as text, with the header checked for empty and duplicate names.
+
+    ``data`` is the file's content when the caller has read it already (to check it against its
+    sidecar's hash, :func:`labkit.io._sidecar.check_csv_hash`): then ``path`` only names it, and
+    the table parsed is exactly the bytes checked.
+    """
     path = Path(path)
-    if not path.is_file():
-        raise RecordingError(path, "file not found")
-    with open(path, encoding="utf-8", newline="") as fh:
-        header = fh.readline()
+    if data is None:
+        if not path.is_file():
+            raise RecordingError(path, "file not found")
+        data = path.read_bytes()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise RecordingError(
+            path, f"expected UTF-8 text, got undecodable bytes ({exc.reason} at byte {exc.start})"
+        ) from None
+    header = io.StringIO(text, newline="").readline()
     if not header.strip():
         raise RecordingError(path, "empty file: expected a header line naming the columns")
+    if "," not in header and ";" in header:
+        raise RecordingError(
+            path,
+            f"line 1 separates its columns with ';' ({header.strip()[:60]!r}): labkit reads "
+            "comma-separated CSV (or the RTDE recorder's spaces) with '.' decimals; export it "
+            "again with ',' as the separator (a spreadsheet set to decimal commas writes ';')",
+        )
     sep = "," if "," in header else r"\s+"
     names = [h.strip() for h in (header.split(",") if sep == "," else header.split())]
     for k, name in enumerate(names):
@@ -79,7 +99,7 @@ def read(path) -> pd.DataFrame:
             raise RecordingError(path, "appears twice in the header", column=name)
     try:
         df = pd.read_csv(
-            path,
+            io.StringIO(text, newline=""),
             sep=sep,
             dtype=str,
             keep_default_na=False,
@@ -159,7 +179,7 @@ def check_rotvec(path, rv: np.ndarray, columns, limit: float, unit: str) -> None
     (Norms a little above π occur when readouts are rounded, and any axis-angle up to 2π is still a
     valid rotation, so only more than a full turn is rejected.)
     """
-    norm = np.linalg.norm(rv, axis=1)
+    norm = np.linalg.norm(np.clip(rv, -1e150, 1e150), axis=1)  # no overflow in the norm
     bad = norm > limit * (1 + 1e-6)
     if bad.any():
         r = int(np.argmax(bad))
@@ -213,6 +233,20 @@ def check_position_unit(path, xyz: np.ndarray, columns, unit: str, hint: str = "
     shape (n, 3), ``columns`` names its x, y, z; ``rows`` (shape (n,)) are the 0-based rows of
     the file they come from (default 0 .. n-1); ``hint`` is added to the message.
     """
+    scale = 1000.0 if unit == "mm" else 1.0
+    big = np.abs(xyz) > MAX_POSITION_M * scale  # cell by cell first: no overflow in the norm
+    if big.any():
+        r, j = (int(i) for i in np.argwhere(big)[0])
+        row = r + 1 if rows is None else int(rows[r]) + 1
+        raise RecordingError(
+            path,
+            f"position {xyz[r, j]:.6g} {unit} is beyond any UR arm's reach "
+            f"(±{MAX_POSITION_M * scale:g} {unit}); "
+            + ("the values look like millimetres" if unit == "m" else "a mistyped cell?")
+            + hint,
+            row=row,
+            column=columns[j],
+        )
     dist = np.linalg.norm(xyz, axis=1)
     if unit == "mm":
         if len(dist) == 0 or dist.max() >= MAX_POSITION_M:

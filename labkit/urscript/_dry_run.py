@@ -34,7 +34,7 @@ class Problem:
         Its kind (``"movel"``, ``"set_target_payload"``, ...).
     check : str
         ``"reach"``, ``"joint_limits"``, ``"blend"``, ``"speed"``, ``"jump"``, ``"singularity"``,
-        ``"clearance"``, ``"geometry"``, ``"payload"`` or ``"halt"``.
+        ``"clearance"``, ``"geometry"``, ``"payload"``, ``"tcp"`` or ``"halt"``.
     reason : str
         What is wrong, with numbers.
     """
@@ -58,7 +58,9 @@ class DryRun:
     program : Program
     trajectory : labkit.path.JointTrajectory
         Time-stamped samples (t, q, qd, TCP poses, singularity gauges, clearance when obstacles
-        were given) up to the end of the program or the first move that cannot be executed.
+        were given) up to the end of the program or the first move that cannot be executed. A
+        held interval (``sleep``, a move that does not move) keeps three samples however long it
+        is: one ``dt`` step after its start, one before its end, and its end.
     statement : ndarray of int, shape (n,)
         Index of the statement each sample belongs to (the first sample: -1, the start).
     problems : tuple of Problem
@@ -117,7 +119,9 @@ def dry_run(
       or duration t; joints by IK with continuity (:func:`labkit.path.ik_along_path`).
     * ``movec``: circle through the current position, the via and the target position;
       orientation by slerp (mode 0) or turning with the tangent (mode 1).
-    * ``sleep`` holds, ``set_tcp`` changes the TCP for later pose targets, ``halt`` stops.
+    * ``sleep`` holds, ``set_tcp`` changes the TCP for later pose targets, ``halt`` stops. A
+      hold (a sleep, or a move that does not move) is sampled at its first and last step and its
+      end only, so its cost does not grow with its duration.
 
     Blends are not simulated (the samples stop at each waypoint); a blend deviates from this
     path only within its radius r around the waypoint.
@@ -129,7 +133,9 @@ def dry_run(
     ``singularity`` (a Cartesian move within ``singular_tol``), ``clearance`` (below
     ``clearance_min`` against ``obstacles``), ``geometry`` (movec through collinear points, or a
     Cartesian move ending in other joints than its joint target), ``payload`` (mass above
-    ``model.payload_max``). A joint move may pass a singularity: the controller interpolates
+    ``model.payload_max``, or above what labkit's centre-of-gravity envelope allows at its CoG
+    offset: :data:`labkit.calibration.FULL_RATING_COG_OFFSET`), ``tcp`` (a ``set_tcp`` offset
+    more than 1 m from the flange). A joint move may pass a singularity: the controller interpolates
     joints, so only Cartesian moves are checked for it.
 
     Parameters

@@ -25,9 +25,31 @@ from ..transforms import (
 )
 from ._program import Halt, Move, SetTargetPayload, SetTcp, Sleep
 
+#: Largest flange-to-TCP distance a ``set_tcp`` may set [m]; beyond it the dry run reports it.
+_TCP_OFFSET_MAX = 1.0
 
-def _times(T: float, dt: float) -> np.ndarray:
-    n = max(2, int(math.ceil(T / dt - 1e-9)) + 1)
+#: Longest program a dry run simulates [s] (3e7 years; float64 time there resolves 0.125 s).
+_T_MAX = 1e15
+
+#: A move shorter than this (max joint change [rad], or TCP path [m] and turn [rad]) holds still.
+_STILL = 1e-9
+
+
+def _times(T: float, dt: float, *, held: bool = False) -> np.ndarray:
+    """Sample times from 0 to ``T`` [s], spaced at most ``dt``.
+
+    A held interval (``sleep``, a move that does not move) keeps only 0, the first and the last
+    step and ``T`` of that grid: the pose does not change in between, so the samples kept (and
+    the central-difference speeds at them) are those of the full grid, and a long sleep costs
+    O(1) samples, not ``T / dt``.
+    """
+    ratio = T / dt
+    if held and not math.isfinite(ratio):  # so long that the grid's step is dt itself
+        return np.unique([0.0, dt, T - dt, T])
+    n = max(2, int(math.ceil(ratio - 1e-9)) + 1)
+    if held and n > 4:
+        step = T / (n - 1)  # np.linspace's k-th sample is k * step
+        return np.unique([0.0, step, (n - 2) * step, T])  # (n - 2) step == T when T >> dt
     return np.linspace(0.0, T, n)
 
 
@@ -43,12 +65,13 @@ def _outside_limits(q: np.ndarray, m: RobotModel) -> str:
 def _timing(s: Move, dist: float, dt: float):
     """Sample times (k,) [s] and path fractions (k,) of move ``s`` covering ``dist``.
 
-    The duration is the move's ``t``, or the trapezoid of its (a, v); None when it is 0.
+    The duration is the move's ``t``, or the trapezoid of its (a, v); None when it is 0. A move
+    that does not move (``dist`` below ``_STILL``) is one held interval (:func:`_times`).
     """
     T = s.t if s.t > 0 else trapezoid_profile(dist, s.v, s.a)[0]
     if T <= 0:
         return None
-    tt = _times(T, dt)
+    tt = _times(T, dt, held=dist <= _STILL)
     return tt, trapezoid_profile(dist, s.v, s.a, duration=T)[1](tt)
 
 
@@ -205,6 +228,16 @@ def _execute(program, q0, Ttcp, m: RobotModel, dt: float, add) -> _Run:
             halted = True
             continue
         if isinstance(s, SetTcp):
+            offset = float(np.linalg.norm(s.pose[:3]))
+            if offset > _TCP_OFFSET_MAX:
+                add(
+                    i,
+                    s,
+                    "tcp",
+                    f"TCP offset {offset:.3f} m from the flange is above {_TCP_OFFSET_MAX:g} m "
+                    "(set_tcp takes metres in the flange frame: a value in mm, or a base-frame "
+                    "pose?)",
+                )
             Ttcp = transform_from_pose6(np.array(s.pose))
             tcp_seg.append((n_samples, n_samples, Ttcp))
             continue
@@ -217,15 +250,38 @@ def _execute(program, q0, Ttcp, m: RobotModel, dt: float, add) -> _Run:
                     f"mass {s.mass:g} kg exceeds the rated payload "
                     f"{m.payload_max:g} kg of {m.name}",
                 )
+            else:
+                from ..calibration import FULL_RATING_COG_OFFSET, allowed_payload_mass
+
+                offset = float(np.linalg.norm(s.cog))
+                allowed = float(allowed_payload_mass(offset, m))
+                if s.mass > allowed:
+                    add(
+                        i,
+                        s,
+                        "payload",
+                        f"mass {s.mass:g} kg with its centre of gravity {offset * 1e3:.0f} mm "
+                        f"from the flange centre exceeds labkit's {m.name} envelope "
+                        f"({m.payload_max:g} kg up to {FULL_RATING_COG_OFFSET * 1e3:.0f} mm, "
+                        f"{allowed:.3f} kg at {offset * 1e3:.0f} mm; see "
+                        "labkit.calibration.FULL_RATING_COG_OFFSET)",
+                    )
             continue
         if isinstance(s, Sleep):
-            tt = _times(s.t, dt)[1:] if s.t > 0 else np.zeros(0)
+            tt = _times(s.t, dt, held=True)[1:] if s.t > 0 else np.zeros(0)
             qs = np.repeat(q_cur[None], len(tt), 0)
         else:
             qs, tt, ok = _simulate_move(i, s, q_cur, Ttcp, m, dt, add)
             if not ok:
                 break
         if len(tt):
+            end = t_cur + float(tt[-1])
+            if not end <= _T_MAX or t_cur + tt[0] <= t_cur or np.any(np.diff(t_cur + tt) <= 0):
+                raise ValueError(
+                    f"statement {i} ({s.kind}): the program's time would reach {end:.6g} s, "
+                    f"where steps of dt = {dt:g} s no longer advance float64 time (at most "
+                    f"{_T_MAX:g} s); shorten the sleeps or raise dt"
+                )
             t_all.append(t_cur + tt)
             q_all.append(qs)
             st_all.append(np.full(len(tt), i))

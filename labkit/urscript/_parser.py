@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import re
+import unicodedata
 
 from ._program import (
     _MOVE_KINDS,
@@ -23,17 +24,61 @@ from ._program import (
 
 
 class ScriptSyntaxError(ValueError):
-    """Text outside the URScript subset labkit reads; the message starts with ``line N:``."""
+    """Text outside the URScript subset labkit reads; the message starts with ``line N:``.
 
-    def __init__(self, line: int, message: str):
+    ``line`` is the 1-based line; ``column`` the 1-based column when the error has one (a
+    character the controller does not read), else None.
+    """
+
+    def __init__(self, line: int, message: str, column: int | None = None):
         super().__init__(f"line {line}: {message}")
         self.line = line
+        self.column = column
 
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<num>[+-]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)"
-    r"|(?P<name>[A-Za-z_][A-Za-z0-9_]*)|(?P<op>[\[\](),=:]))"
+    r"|(?P<name>[A-Za-z_][A-Za-z0-9_]*)|(?P<op>[\[\](),=:]))",
+    re.ASCII,
 )
+#: What a line may hold: printable ASCII and tabs (lines end at "\n", optionally "\r\n").
+_NOT_SCRIPT_TEXT = re.compile(r"[^\t\x20-\x7e]")
+
+
+def _script_lines(text: str) -> list[str]:
+    """The lines of URScript text as the controller splits them, every character checked.
+
+    Only ``\n`` (or ``\r\n``) ends a line. Any other character outside printable ASCII and tab
+    (a Unicode digit such as ``'٣'``, a line or paragraph separator, ``\x0b``, ``\x0c``) raises
+    :class:`ScriptSyntaxError` naming its line and column: Python would read ``'٣'`` as 3 and
+    split lines at U+2028, the controller does neither.
+    """
+    lines = text.split("\n")
+    for no, raw in enumerate(lines, 1):
+        if raw.endswith("\r"):
+            raw = raw[:-1]
+            lines[no - 1] = raw
+        bad = _NOT_SCRIPT_TEXT.search(raw)
+        if bad is None:
+            continue
+        ch, col = bad.group(), bad.start() + 1
+        if unicodedata.category(ch) == "Nd":
+            what = "a non-ASCII digit; write numbers with 0-9"
+        elif ch in "\x0b\x0c\r\x1c\x1d\x1e\x85\u2028\u2029":
+            what = "a line break the controller does not split on; end lines with \\n"
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            what = "a control character"
+        else:
+            what = "not ASCII"
+        raise ScriptSyntaxError(
+            no,
+            f"character {ch!r} (U+{ord(ch):04X}) at column {col} is {what} "
+            "(URScript text is printable ASCII, tabs and \\n line breaks)",
+            column=col,
+        )
+    return lines
+
+
 _BLOCK_OPEN = re.compile(r"(def|thread|while|if|for)\b.*:\s*\Z")
 _CONTINUE = re.compile(r"(elif|else)\b.*:\s*\Z")
 _DEF = re.compile(r"def\s+([A-Za-z_][A-Za-z0-9_]*)\s*\(\s*\)\s*:\s*\Z")
@@ -287,7 +332,8 @@ def program_from_script(text: str, *, name: str = "program") -> Program:
     ------
     ScriptSyntaxError
         (a ValueError) naming the line: unmatched ``end``, unsupported statement, expression in
-        place of a number, wrong number of values, invalid argument.
+        place of a number, wrong number of values, invalid argument; and the column of a
+        character outside printable ASCII and tab (only ``\\n`` ends a line, as on the controller).
 
     Examples
     --------
@@ -297,7 +343,7 @@ def program_from_script(text: str, *, name: str = "program") -> Program:
     """
     if not isinstance(text, str):
         raise TypeError(f"text: expected a str, got {type(text).__name__}")
-    lines = text.splitlines()
+    lines = _script_lines(text)
     _check_structure(lines)
     prog_name = None
     body: list = []

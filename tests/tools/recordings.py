@@ -127,6 +127,12 @@ def assert_same_recording(ours, shipped) -> None:
     ours, shipped = Path(ours), Path(shipped)
     meta_a = json.loads(lkio.sidecar_path(ours).read_text(encoding="utf-8"))
     meta_b = json.loads(lkio.sidecar_path(shipped).read_text(encoding="utf-8"))
+    # csv_sha256 is the hash of the exact bytes, which may differ by one step at a rounding edge
+    # between machines; each sidecar must match its own CSV, and the CSVs are compared below
+    for meta, path in ((meta_a, ours), (meta_b, shipped)):
+        if "csv_sha256" in meta:
+            lkio.load_recording(path)  # checks the hash
+    meta_a.pop("csv_sha256", None), meta_b.pop("csv_sha256", None)
     problems = sidecar_mismatches(meta_a, meta_b)
     if not problems:
         problems = csv_mismatches(ours, shipped, recording_kind(meta_b))
