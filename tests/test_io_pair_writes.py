@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 from labkit import datasets
 from labkit import io as lkio
 from labkit.io import _sidecar
+from tests.tools.sidecars import tcp_sidecar
 
 UNITS = {
     **{c: "mm" for c in ("x_mm", "y_mm", "z_mm")},
@@ -30,18 +31,7 @@ UNITS = {
 
 
 def meta(**extra):
-    return {
-        "labkit_sidecar": 1,
-        "procedure": "tcp",
-        "format": "pendant",
-        "robot": "ur5e",
-        "date": "2024-05-14",
-        "recorded_how": "test",
-        "frames": {"pose": "base->flange"},
-        "units": dict(UNITS),
-        "simulated": False,
-        **extra,
-    }
+    return tcp_sidecar(units=dict(UNITS), **extra)
 
 
 def table(seed: int, n: int):

@@ -23,6 +23,7 @@ from labkit import calibration as cal
 from labkit import datasets
 from labkit import io as lkio
 from labkit.transforms import matrix_from_rotvec
+from tests.tools.sidecars import tcp_sidecar
 
 PENDANT_SESSIONS = ("tcp_good", "tcp_poor", "plane_good", "plane_poor", "payload_good")
 FIXTURE = settings(
@@ -316,17 +317,7 @@ def test_a_pose_beyond_20x_the_noise_is_refused_unless_accepted(tmp_path, k, shi
     poses = np.array(s.tcp_poses, dtype=np.float64)
     d = np.asarray(direction, dtype=np.float64)
     poses[k, :3] += shift * 1e-3 * d / np.linalg.norm(d)
-    meta = {
-        "labkit_sidecar": 1,
-        "procedure": "tcp",
-        "format": "pendant",
-        "robot": "ur5e",
-        "date": "2024-05-14",
-        "recorded_how": "test",
-        "frames": {},
-        "units": {},
-        "simulated": False,
-    }
+    meta = tcp_sidecar(frames={})
     sub = tmp_path / f"{k}{shift!r}{direction}"
     sub.mkdir(exist_ok=True)
     path = lkio.write_pendant_csv(sub / "t.csv", lkio.pendant_frame(poses), meta)

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from labkit import datasets
 from labkit import io as lkio
+from tests.tools.sidecars import tcp_sidecar
 
 DATA = datasets.DATA_DIR
 HEADER = "x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad"
@@ -23,21 +24,8 @@ _FIXTURE_OK = settings(
 
 
 def _meta(**extra):
-    meta = {
-        "labkit_sidecar": 1,
-        "procedure": "tcp",
-        "format": "pendant",
-        "robot": "ur5e",
-        "date": "2024-05-14",
-        "recorded_how": "test",
-        "frames": {"pose": "base->flange"},
-        "units": {},
-        "simulated": True,
-        "generator": "test",
-        "ground_truth": {"tcp_m": [0.0, 0.0, 0.1], "point_m": [0.4, 0.1, 0.05]},
-    }
-    meta.update(extra)
-    return meta
+    truth = {"tcp_m": [0.0, 0.0, 0.1], "point_m": [0.4, 0.1, 0.05]}
+    return tcp_sidecar(**{"simulated": True, "generator": "test", "ground_truth": truth, **extra})
 
 
 def _recording(tmp_path, meta=None, rows=ROWS, header=HEADER):
