@@ -676,9 +676,6 @@ def describe_closest(res, k, obstacles, which: str = "auto") -> str:
     return f"{link} to {_obstacle_name(obstacles, obs)}"
 
 
-_describe_closest = describe_closest  # the name labkit.widgets imported before it was public
-
-
 def _annotate_clearance(traj, q, obstacles, m, Ttcp, allow):
     if obstacles is None:
         return traj

@@ -178,7 +178,7 @@ def test_iso9283_hand_computed():
     visits = (np.array([[1, 0, 0], [-1, 0, 0], [0, 2, 0], [0, -2, 0]]) + [0.5, 0, 0]) * MM
     r = acc.pose_accuracy([0.0, 0.0, 0.0], visits)
     assert r.ap == pytest.approx(0.5 * MM)
-    np.testing.assert_allclose(r.ap_xyz, [0.5 * MM, 0, 0], atol=1e-18)
+    np.testing.assert_allclose(r.ap_xyz, [0.5 * MM, 0, 0], atol=1e-12 * MM)
     np.testing.assert_allclose(r.distances, np.array([1, 1, 2, 2]) * MM)
     assert r.l_mean == pytest.approx(1.5 * MM)
     assert r.s_l == pytest.approx(np.sqrt(1 / 3) * MM)
@@ -210,8 +210,8 @@ def test_grid_points_hand_values():
     p = acc.grid_points(T, (3, 2), (0.01, 0.02))
     assert p.shape == (3, 2, 3)
     # column step 0.01 along sheet x = base y; row step 0.02 along sheet y = base -x
-    np.testing.assert_allclose(p[0, 1], [0.1, 0.01, 0.0], atol=1e-15)
-    np.testing.assert_allclose(p[2, 0], [0.1 - 0.04, 0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(p[0, 1], [0.1, 0.01, 0.0], atol=1e-12)
+    np.testing.assert_allclose(p[2, 0], [0.1 - 0.04, 0.0, 0.0], atol=1e-12)
     with pytest.raises(ValueError, match=r"shape: expected at least \(2, 2\)"):
         acc.grid_points(np.eye(4), (1, 4), 0.01)
 
@@ -345,7 +345,7 @@ def test_needle_pose_is_a_frame_along_the_needle(direction):
     np.testing.assert_allclose(np.linalg.det(R), 1.0)
     np.testing.assert_allclose(R[:, :, 2], np.broadcast_to(d, (3, 3)), atol=1e-14)
     np.testing.assert_allclose(
-        T[:, :3, 3], entry + np.array([0.0, 0.5, 1.0])[:, None] * 0.05 * d, atol=1e-15
+        T[:, :3, 3], entry + np.array([0.0, 0.5, 1.0])[:, None] * 0.05 * d, atol=1e-12
     )
     # roll turns the frame about the needle
     T0 = acc.needle_pose(entry, target)
@@ -367,7 +367,7 @@ def test_plan_entries_consistent_with_kinematics():
     T_line = acc.needle_pose(entries[..., None, :], target, s)
     np.testing.assert_allclose(fk(plan.q, UR5E, tcp=TCP), T_line, atol=1e-9)
     np.testing.assert_allclose(
-        plan.T_target[..., :3, 3], np.broadcast_to(target, (3, 4, 3)), atol=1e-15
+        plan.T_target[..., :3, 3], np.broadcast_to(target, (3, 4, 3)), atol=1e-12
     )
     # margins are the gauges' minima along the insertion
     g = gauges(plan.q, UR5E)

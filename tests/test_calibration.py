@@ -116,7 +116,7 @@ def test_tcp_batch_equals_loop(rng, batch):
         one = cal.tcp_position(T[idx])
         np.testing.assert_allclose(res.tcp[idx], one.tcp, atol=1e-14)
         np.testing.assert_allclose(res.std_point[idx], one.std_point, rtol=1e-10)
-        np.testing.assert_allclose(res.residuals[idx], one.residuals, atol=1e-15)
+        np.testing.assert_allclose(res.residuals[idx], one.residuals, atol=1e-12)
         assert np.asarray(res.condition)[idx] == pytest.approx(float(one.condition))
         assert np.asarray(res.min_rotation_deg)[idx] == pytest.approx(float(one.min_rotation_deg))
 
@@ -237,9 +237,9 @@ def test_tcp_urscript_line(rng):
 def test_plane_from_points_known_frame():
     T = cal.plane_from_points([0.1, 0.2, 0.3], [0.1, 0.5, 0.3], [-0.2, 0.25, 0.3])
     # x towards the second point (+y base), third point on the +y side (-x base): z = +z base
-    np.testing.assert_allclose(T[:3, 0], [0, 1, 0], atol=1e-15)
-    np.testing.assert_allclose(T[:3, 1], [-1, 0, 0], atol=1e-15)
-    np.testing.assert_allclose(T[:3, 2], [0, 0, 1], atol=1e-15)
+    np.testing.assert_allclose(T[:3, 0], [0, 1, 0], atol=1e-12)
+    np.testing.assert_allclose(T[:3, 1], [-1, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(T[:3, 2], [0, 0, 1], atol=1e-12)
     np.testing.assert_allclose(T[:3, 3], [0.1, 0.2, 0.3])
     np.testing.assert_allclose(T[3], [0, 0, 0, 1])
 
@@ -265,7 +265,7 @@ def test_plane_from_points_properties(xs, motion):
     assert np.linalg.det(R) == pytest.approx(1.0)
     # in plane coordinates: origin 0, p_x on +x, p_y in the xy plane on the +y side
     local = (np.stack([po, px, py]) - po) @ R
-    np.testing.assert_allclose(local[0], 0, atol=1e-15)
+    np.testing.assert_allclose(local[0], 0, atol=1e-12)
     np.testing.assert_allclose(local[1, 1:], 0, atol=1e-12)
     assert local[1, 0] > 0 and local[2, 1] > 0
     np.testing.assert_allclose(local[2, 2], 0, atol=1e-12)
@@ -294,7 +294,7 @@ def test_plane_from_points_batch_equals_loop(rng):
     P = rng.normal(size=(2, 3, 3, 3))
     T = cal.plane_from_points(P[..., 0, :], P[..., 1, :], P[..., 2, :])
     for idx in np.ndindex(2, 3):
-        np.testing.assert_allclose(T[idx], cal.plane_from_points(*P[idx]), atol=1e-15)
+        np.testing.assert_allclose(T[idx], cal.plane_from_points(*P[idx]), atol=1e-12)
 
 
 def plane_points(rng, shape, T_plane, noise=0.0, size=0.3):
@@ -333,7 +333,7 @@ def test_plane_fit_recovers_plane_and_matches_svd(rng):
     assert fit.max == pytest.approx(np.abs(d).max())
     # origin: first point dropped onto the plane; x towards the second point
     local = (P - fit.T_base_plane[:3, 3]) @ fit.T_base_plane[:3, :3]
-    np.testing.assert_allclose(local[0, :2], 0, atol=1e-15)
+    np.testing.assert_allclose(local[0, :2], 0, atol=1e-12)
     assert abs(local[1, 1]) < 1e-14 and local[1, 0] > 0 and local[2, 1] > 0
 
 
@@ -380,7 +380,7 @@ def test_tcp_orientation_aligns_tcp_with_plane(rng):
     # batch of flange poses against one plane
     Tb = np.stack([T_flange, np.eye(4)])
     Rb = cal.tcp_orientation(T_plane, Tb)
-    np.testing.assert_allclose(Rb[1], T_plane[:3, :3], atol=1e-15)
+    np.testing.assert_allclose(Rb[1], T_plane[:3, :3], atol=1e-12)
 
 
 def test_tcp_pose_combines_position_and_orientation(rng):

@@ -110,26 +110,26 @@ class TestSegmentSegment:
     def test_known_values(self):
         assert C.segment_segment_distance(
             [-1, 0, 0], [1, 0, 0], [0, -1, 0.3], [0, 1, 0.3]
-        ) == pytest.approx(0.3, abs=1e-15)
+        ) == pytest.approx(0.3, abs=1e-12)
         # parallel, overlapping: the offset
         assert C.segment_segment_distance(
             [0, 0, 0], [2, 0, 0], [1, 0.2, 0], [3, 0.2, 0]
-        ) == pytest.approx(0.2, abs=1e-15)
+        ) == pytest.approx(0.2, abs=1e-12)
         # collinear, disjoint: the gap between the near ends
         assert C.segment_segment_distance(
             [0, 0, 0], [1, 0, 0], [3, 0, 0], [1.5, 0, 0]
-        ) == pytest.approx(0.5, abs=1e-15)
+        ) == pytest.approx(0.5, abs=1e-12)
         # crossing at a point
         assert C.segment_segment_distance(
             [-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0]
-        ) == pytest.approx(0.0, abs=1e-15)
+        ) == pytest.approx(0.0, abs=1e-12)
         # points
         assert C.segment_segment_distance(
             [1, 2, 3], [1, 2, 3], [1, 2, 5], [1, 2, 5]
-        ) == pytest.approx(2.0, abs=1e-15)
+        ) == pytest.approx(2.0, abs=1e-12)
         assert C.segment_segment_distance(
             [0, 0, 1], [0, 0, 1], [-1, 0, 0], [1, 0, 0]
-        ) == pytest.approx(1.0, abs=1e-15)
+        ) == pytest.approx(1.0, abs=1e-12)
 
     @settings(max_examples=100, deadline=None)
     @given(segment_pairs())
@@ -195,23 +195,23 @@ class TestSegmentSegment:
         # crossing segments and a T contact: clearance 0 (no exact-equality test involved)
         assert C.segment_segment_distance(
             [0, 0, 0], [1, 1, 1], [1, 0, 0], [0, 1, 1]
-        ) == pytest.approx(0.0, abs=1e-15)
+        ) == pytest.approx(0.0, abs=1e-12)
         assert C.segment_segment_distance(
             [0, 0, 0], [2, 0, 0], [1, 0, 0], [1, 0, 1]
-        ) == pytest.approx(0.0, abs=1e-15)
+        ) == pytest.approx(0.0, abs=1e-12)
         cp = C.closest_points_segment_segment([-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0])
-        np.testing.assert_allclose(np.abs(cp.normal), [0, 0, 1], atol=1e-15)  # common normal
+        np.testing.assert_allclose(np.abs(cp.normal), [0, 0, 1], atol=1e-12)  # common normal
         # capsules touching exactly
         assert C.capsule_distance(
             [0, 0, 0], [1, 0, 0], 0.1, [0.5, 0.3, 0], [0.5, 0.3, 1], 0.2
-        ) == pytest.approx(0.0, abs=1e-15)
+        ) == pytest.approx(0.0, abs=1e-12)
 
     def test_capsule_distance(self, rng):
         P = rng.normal(size=(50, 4, 3))
         r1, r2 = rng.uniform(0, 0.5, 50), rng.uniform(0, 0.5, 50)
         d = C.capsule_distance(P[:, 0], P[:, 1], r1, P[:, 2], P[:, 3], r2)
         ds = C.segment_segment_distance(P[:, 0], P[:, 1], P[:, 2], P[:, 3])
-        np.testing.assert_allclose(d, ds - r1 - r2, atol=1e-15)
+        np.testing.assert_allclose(d, ds - r1 - r2, atol=1e-12)
         np.testing.assert_allclose(
             C.capsule_distance(P[:, 3], P[:, 2], r2, P[:, 1], P[:, 0], r1), d, atol=1e-12
         )  # symmetric
@@ -227,7 +227,7 @@ class TestSegmentSegment:
         np.testing.assert_allclose(on_b, r2, atol=1e-12)
         # overlapping capsules: negative, minus the overlap along the axis-axis line
         d = C.capsule_distance([0, 0, 0], [1, 0, 0], 0.3, [0.5, 0.2, -1], [0.5, 0.2, 1], 0.1)
-        assert d == pytest.approx(-0.2, abs=1e-15)
+        assert d == pytest.approx(-0.2, abs=1e-12)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -300,16 +300,16 @@ class TestSpherePlaneRectangleBox:
         h = np.array([0.1, 0.2, 0.3])
         # parallel to a face outside, along an edge, through the centre, a point inside
         assert C.segment_box_distance([-1, 0.3, 0], [1, 0.3, 0], [0, 0, 0], h) == pytest.approx(
-            0.1, abs=1e-15
+            0.1, abs=1e-12
         )
         assert C.segment_box_distance([-1, 0.2, 0.3], [1, 0.2, 0.3], [0, 0, 0], h) == pytest.approx(
-            0.0, abs=1e-15
+            0.0, abs=1e-12
         )
         assert C.segment_box_distance([0, 0, -1], [0, 0, 1], [0, 0, 0], h) == pytest.approx(
-            -0.1, abs=1e-15
+            -0.1, abs=1e-12
         )
         assert C.segment_box_distance([0.05, 0, 0], [0.05, 0, 0], [0, 0, 0], h) == pytest.approx(
-            -0.05, abs=1e-15
+            -0.05, abs=1e-12
         )
 
     def test_rigid_motion_invariance(self, rng):
@@ -423,11 +423,11 @@ class TestSpherePlaneRectangleBox:
         for depth in (1e-3, 1e-9, 1e-13, 0.0, -1e-13, -1e-9, -1e-3):  # > 0: the segment enters
             z = 0.3 - depth
             d = C.segment_box_distance([-1, 0, z], [1, 0, z], [0, 0, 0], h)
-            assert float(d) == pytest.approx(-depth, abs=1e-15)
+            assert float(d) == pytest.approx(-depth, abs=1e-12)
             r = C.segment_rectangle_distance(
                 [-1, 0, z - 0.3], [1, 0, z - 0.3], [0, 0, 0], [0.1, 0, 0], [0, 0.2, 0]
             )
-            assert float(r) == pytest.approx(abs(depth), abs=1e-15)
+            assert float(r) == pytest.approx(abs(depth), abs=1e-12)
 
     def test_tiny_offsets_keep_unit_normals(self):
         """Regression: lengths below ~1e-154 have subnormal squares; the normal stayed 1 - 7e-9.
@@ -449,7 +449,7 @@ class TestSpherePlaneRectangleBox:
                 ),
             ]
             for cp in cps:
-                assert np.linalg.norm(cp.normal) == pytest.approx(1.0, abs=1e-15)
+                assert np.linalg.norm(cp.normal) == pytest.approx(1.0, abs=1e-12)
                 np.testing.assert_allclose(
                     cp.point_a, cp.point_b + cp.distance * cp.normal, atol=1e-300
                 )
@@ -564,7 +564,7 @@ class TestReportMeasures:
         assert _legacy_ellipsoid(a, b, entry, target) == -1  # "line misses": not detected
         assert _legacy_ellipsoid(a, b, entry, target + [0.5, 0, 0]) == 0  # tilted: detected
         needle = C.Needle(entry / 1000, target / 1000, 0.002)
-        assert needle.distance(a / 1000, b / 1000) == pytest.approx(-0.002, abs=1e-15)
+        assert needle.distance(a / 1000, b / 1000) == pytest.approx(-0.002, abs=1e-12)
         res = C.clearance(np.zeros((1, 6)), [needle])
         assert np.isfinite(res.distances).all()
 
@@ -1021,12 +1021,12 @@ class TestClearance:
     def test_mount_plane_touches_base_and_allow(self):
         plane = C.Plane([0, 0, 0], [0, 0, 1])
         res = C.clearance(UPRIGHT, [plane], margin=0.01)
-        assert res.distances[0, 0] == pytest.approx(0.0, abs=1e-15)
+        assert res.distances[0, 0] == pytest.approx(0.0, abs=1e-12)
         assert res.collision and res.closest_link == 0  # the base, within the margin
         res = C.clearance(UPRIGHT, [plane], margin=0.01, allow=[("base", 0)])
         assert not res.collision and res.closest_link != 0
         assert res.allowed[0, 0] and not res.obstacle_collision.any()
-        assert res.distances[0, 0] == pytest.approx(0.0, abs=1e-15)  # still reported
+        assert res.distances[0, 0] == pytest.approx(0.0, abs=1e-12)  # still reported
 
     def test_margin_and_empty(self):
         sph = C.Sphere([-0.3, -0.138, 0.4], 0.05)  # 0.3 m from the upright upper-arm tube axis

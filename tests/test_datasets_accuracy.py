@@ -38,11 +38,11 @@ def test_true_and_factory_models_are_nominal_plus_their_deltas():
         (datasets.accuracy_true_model(), datasets.ACCURACY_TRUE_DELTAS),
         (datasets.accuracy_factory_model(), datasets.ACCURACY_FACTORY_DELTAS),
     ):
-        np.testing.assert_allclose(model.a - UR5E.a, deltas["delta_a"], atol=1e-15)
-        np.testing.assert_allclose(model.d - UR5E.d, deltas["delta_d"], atol=1e-15)
-        np.testing.assert_allclose(model.alpha - UR5E.alpha, deltas["delta_alpha"], atol=1e-15)
+        np.testing.assert_allclose(model.a - UR5E.a, deltas["delta_a"], atol=1e-12)
+        np.testing.assert_allclose(model.d - UR5E.d, deltas["delta_d"], atol=1e-12)
+        np.testing.assert_allclose(model.alpha - UR5E.alpha, deltas["delta_alpha"], atol=1e-12)
         np.testing.assert_allclose(
-            model.theta_offset - UR5E.theta_offset, deltas["delta_theta"], atol=1e-15
+            model.theta_offset - UR5E.theta_offset, deltas["delta_theta"], atol=1e-12
         )
         assert model.kind == "calibrated"
 

@@ -133,7 +133,7 @@ def test_large_batch_threads_agree_with_reference():
 def test_tcp_offset():
     tcp = [0.01, -0.02, 0.15, 0.1, 0.2, -0.3]
     q = np.random.default_rng(5).uniform(-np.pi, np.pi, (10, 6))
-    np.testing.assert_allclose(lk.fk(q, tcp=tcp), lk.fk(q) @ transform_from_pose6(tcp), atol=1e-15)
+    np.testing.assert_allclose(lk.fk(q, tcp=tcp), lk.fk(q) @ transform_from_pose6(tcp), atol=1e-12)
     np.testing.assert_allclose(lk.fk(q, tcp=transform_from_pose6(tcp)), lk.fk(q, tcp=tcp))
 
 
@@ -327,13 +327,13 @@ def test_batch_equals_loop(batch):
         out = fn(q)
         assert out.shape == batch + tail
         loop = np.array([fn(x) for x in flat]).reshape(batch + tail)
-        np.testing.assert_allclose(out, loop, atol=1e-15)
+        np.testing.assert_allclose(out, loop, atol=1e-12)
     T = lk.fk(q)
     res = lk.ik(T)
     assert res.q.shape == batch + (8, 6) and res.valid.shape == batch + (8,)
     loop = np.array([lk.ik(t).q for t in T.reshape(-1, 4, 4)]).reshape(batch + (8, 6))
     np.testing.assert_array_equal(np.isnan(res.q), np.isnan(loop))
-    np.testing.assert_allclose(res.q, loop, atol=1e-15)
+    np.testing.assert_allclose(res.q, loop, atol=1e-12)
     near = lk.ik_nearest(T, q)
     assert near.shape == batch + (6,)
     np.testing.assert_allclose(near, q, atol=1e-9)

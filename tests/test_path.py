@@ -371,7 +371,6 @@ def test_describe_closest_names_the_pair():
     auto = lp.describe_closest(res, 1, obs)
     closer_self = res.min_self_distance[1] < res.min_distance[1]
     assert auto == (want if closer_self else lp.describe_closest(res, 1, obs, "obstacle"))
-    assert lp._describe_closest is lp.describe_closest  # the old name still works
     with pytest.raises(ValueError, match="which: expected"):
         lp.describe_closest(res, 0, obs, "nearest")
 

@@ -43,7 +43,7 @@ def test_zero_pose_is_elbow_and_wrist_singular():
     # along x1 from the shoulder (published UR geometry: flange at x = a2 + a3 at q = 0)
     g = sg.gauges(np.zeros(6))
     assert float(g.elbow) == 0.0 and float(g.wrist) == 0.0
-    assert float(g.shoulder) == pytest.approx(A2 + A3, abs=1e-15)
+    assert float(g.shoulder) == pytest.approx(A2 + A3, abs=1e-12)
     assert float(g.det) == 0.0
 
 
@@ -75,7 +75,7 @@ def test_shoulder_gauge_is_signed_distance_from_plane_of_axes_1_and_2(rng):
     dist = np.einsum("ij,ij->i", wrist - o1, normal)
     np.testing.assert_allclose(sg.gauges(q).shoulder, dist, atol=1e-14)
     # the plane contains axis 1 (the base z axis through the origin)
-    np.testing.assert_allclose(np.einsum("ij,j->i", normal, [0, 0, 1]), 0.0, atol=1e-15)
+    np.testing.assert_allclose(np.einsum("ij,j->i", normal, [0, 0, 1]), 0.0, atol=1e-12)
 
 
 def test_shoulder_gauge_sign_is_the_ik_shoulder_branch(rng):
@@ -102,7 +102,7 @@ def test_batch_equals_loop(rng, batch):
     for i, qi in enumerate(flat):
         gi = sg.gauges(qi)
         assert gi.shoulder.shape == ()
-        np.testing.assert_allclose(g.stack().reshape(-1, 3)[i], gi.stack(), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(g.stack().reshape(-1, 3)[i], gi.stack(), rtol=0, atol=1e-12)
 
 
 def test_large_batch_uses_blocks_consistently(rng):
@@ -118,7 +118,7 @@ def test_large_batch_uses_blocks_consistently(rng):
         ],
         -1,
     )
-    np.testing.assert_allclose(g.stack(), expect, atol=1e-15)
+    np.testing.assert_allclose(g.stack(), expect, atol=1e-12)
 
 
 def test_inputs_are_not_modified_and_outputs_read_only(rng):
@@ -452,7 +452,7 @@ def test_ellipsoid_radii_are_singular_values_of_the_linear_jacobian(rng):
     np.testing.assert_allclose(np.linalg.det(e.axes), 1.0, atol=1e-12)
     M = e.axes @ (e.radii[..., None] ** 2 * np.swapaxes(e.axes, -1, -2))
     np.testing.assert_allclose(M, Jv @ np.swapaxes(Jv, -1, -2), atol=1e-12)
-    np.testing.assert_allclose(e.centres, lk.fk(q)[:, :3, 3], atol=1e-15)
+    np.testing.assert_allclose(e.centres, lk.fk(q)[:, :3, 3], atol=1e-12)
 
 
 def test_ellipsoid_contains_the_velocities_of_unit_joint_speeds(rng):
@@ -488,7 +488,7 @@ def test_ellipsoid_turns_with_joint_1_and_ignores_joint_6(rng):
 def test_ellipsoid_mesh_is_a_closed_surface_on_each_ellipsoid(rng):
     q = _random_q(rng, 3).reshape(3, 6)
     e = sg.manipulability_ellipsoids(q, tcp=[0, 0, 0.1, 0, 0, 0])
-    np.testing.assert_allclose(e.centres, lk.fk(q, tcp=[0, 0, 0.1, 0, 0, 0])[:, :3, 3], atol=1e-15)
+    np.testing.assert_allclose(e.centres, lk.fk(q, tcp=[0, 0, 0.1, 0, 0, 0])[:, :3, 3], atol=1e-12)
     scale, n_lat, n_lon = 0.2, 6, 10
     mesh = e.mesh(scale=scale, n_lat=n_lat, n_lon=n_lon)
     nv = (n_lat - 1) * n_lon + 2

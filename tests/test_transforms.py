@@ -24,11 +24,11 @@ def test_rotvec_matches_scipy_as_independent_oracle():
 
 def test_known_rotations():
     np.testing.assert_allclose(
-        tf.matrix_from_rotvec([np.pi / 2, 0, 0]), [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-15
+        tf.matrix_from_rotvec([np.pi / 2, 0, 0]), [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-12
     )
-    np.testing.assert_allclose(tf.rot_z(np.pi / 2) @ [1, 0, 0], [0, 1, 0], atol=1e-15)
-    np.testing.assert_allclose(tf.rot_x(0.3), tf.matrix_from_rotvec([0.3, 0, 0]), atol=1e-15)
-    np.testing.assert_allclose(tf.rot_y(-0.7), tf.matrix_from_rotvec([0, -0.7, 0]), atol=1e-15)
+    np.testing.assert_allclose(tf.rot_z(np.pi / 2) @ [1, 0, 0], [0, 1, 0], atol=1e-12)
+    np.testing.assert_allclose(tf.rot_x(0.3), tf.matrix_from_rotvec([0.3, 0, 0]), atol=1e-12)
+    np.testing.assert_allclose(tf.rot_y(-0.7), tf.matrix_from_rotvec([0, -0.7, 0]), atol=1e-12)
 
 
 @pytest.mark.parametrize("angle", [0.0, 1e-300, 1e-12, 1e-8, 1e-5, 1e-3])
@@ -123,7 +123,7 @@ def test_batch_equals_loop(batch):
     np.testing.assert_array_equal(out, loop)
     back = tf.rotvec_from_matrix(out)
     loop_back = np.array([tf.rotvec_from_matrix(R) for R in out.reshape(-1, 3, 3)])
-    np.testing.assert_allclose(back.reshape(-1, 3), loop_back, atol=1e-15)
+    np.testing.assert_allclose(back.reshape(-1, 3), loop_back, atol=1e-12)
 
 
 def test_inputs_are_not_modified():

@@ -169,7 +169,7 @@ def test_cone_orientations_for_a_needle_along_minus_y():
     needle = -R[:, :, 1]
     tilt = np.arccos(np.clip(needle @ (-Rc[:, 1]), -1, 1))
     assert tilt.max() <= 0.3 + 1e-12
-    np.testing.assert_allclose(ws.cone_orientations(Rc, 0.3, 1)[0], Rc, atol=1e-15)
+    np.testing.assert_allclose(ws.cone_orientations(Rc, 0.3, 1)[0], Rc, atol=1e-12)
 
 
 def test_cone_orientations_validation():

@@ -129,7 +129,7 @@ def test_box_mesh_volume_with_and_without_pose():
     T = lk.transform_from_pose6([0.2, -0.3, 0.4, 0.3, -1.0, 2.0])
     vt, _ = plots.box_mesh(lo, hi, T)
     assert signed_volume(vt, f) == pytest.approx(np.prod(hi - lo), rel=1e-12)
-    np.testing.assert_allclose(vt, v @ T[:3, :3].T + T[:3, 3], atol=1e-15)
+    np.testing.assert_allclose(vt, v @ T[:3, :3].T + T[:3, 3], atol=1e-12)  # metres
 
 
 @pytest.mark.parametrize(

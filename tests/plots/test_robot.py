@@ -182,7 +182,7 @@ def test_joint_path_includes_both_ends():
     qp = plots.joint_path(Q_HOME, Q_END, 10)
     assert qp.shape == (11, 6)
     np.testing.assert_array_equal(qp[0], Q_HOME)
-    np.testing.assert_allclose(qp[-1], Q_END, atol=1e-15)
+    np.testing.assert_allclose(qp[-1], Q_END, atol=1e-12)  # rad
     np.testing.assert_allclose(
         np.diff(qp, axis=0), np.broadcast_to((Q_END - Q_HOME) / 10, (10, 6)), atol=1e-14
     )

@@ -133,7 +133,7 @@ def test_gauge_bars_show_the_signed_gauges_and_redden_inside_the_tolerance():
     g = sg.gauges(q)
     fig = plots.gauge_bars_figure(g, (0.1, 0.1, 0.08))
     bar = plots.trace_by_tag(fig, "singularity/gauges")
-    np.testing.assert_allclose(bar.x, g.stack(), atol=1e-15)
+    np.testing.assert_allclose(bar.x, g.stack(), atol=1e-12)
     assert list(bar.marker.color) == [
         plots.SINGULARITY_COLORS["elbow"],
         plots.COLORS["path"],

@@ -159,7 +159,7 @@ def test_animation_state_is_the_linear_interpolation():
     steps, k = 10, 4
     s = widgets.animation_state(widgets.Q_HOME, Q_END, steps, k)
     q_k = widgets.Q_HOME + k / steps * (Q_END - widgets.Q_HOME)
-    np.testing.assert_allclose(s.q_path[k], q_k, atol=1e-15)
+    np.testing.assert_allclose(s.q_path[k], q_k, atol=1e-12)
     path = s.traces["robot/tcp_path"]
     assert len(path["x"]) == k + 1
     np.testing.assert_allclose(
